@@ -10,20 +10,23 @@ module automates that reading.
 Method
 ------
 1. Curves.  Valid rows with ``fit_ok`` (when present) and finite key points.
-2. Night groups (``group_nights=True``), per class.  Each night with at least
-   ``min_night_curves`` curves of the class is summarised by the medians of the
-   mode features and their spread (1.4826 MAD).  The distance of two nights is
-   the difference of their medians in units of the RMS of their two spreads
-   (summed in quadrature over the features); nights are joined by single linkage
-   with the threshold ``night_link`` (3.0: only nights whose curves differ by
-   several within-night spreads are kept apart, like the thesis's September
-   nights against the rest; a slow drift from night to night chains into one
-   group, and the sampling noise of the medians of nights with a dozen curves
-   does not split a class).  Smaller nights join the group of the nearest
-   median; a group with fewer than ``max(min_curves, min_group_share * class
-   size)`` curves joins the nearest group.  Groups are ordered by their first
-   night (night names start with the date).  The features are taken as in step 3
-   (logarithm of the initial slope).
+2. Night groups (``group_nights=True``), per class.  The distance of two nights
+   with at least ``min_night_curves`` curves of the class each is the
+   separation of their curves, ``d' = sqrt(2) Phi^-1(AUC)`` per mode feature
+   (:func:`night_separation`: for two normal samples of equal spread the
+   difference of the means in standard deviations), summed in quadrature over
+   the features.  Nights are joined by single linkage with the threshold
+   ``night_link`` (3.0: only nights whose curves barely overlap are kept apart,
+   like the thesis's September nights against the rest; a slow drift from
+   night to night chains into one group, and the sampling noise of nights with a
+   dozen curves does not split a class).  The separation is rank based, so a
+   night holding two families (High 1 and High 2) is not brought near the
+   others by the wide spread of its mixture, as a difference of medians over
+   the spreads was.  Smaller nights join the group of the nearest median (in
+   units of the RMS within-night spread, 1.4826 MAD); a group with fewer than
+   ``max(min_curves, min_group_share * class size)`` curves joins the nearest
+   group.  Groups are ordered by their first night (night names start with the
+   date).  The features are taken as in step 3 (logarithm of the initial slope).
 3. Modes, per group.  The 2D Botev density (:func:`trispec.pipeline.kde.kde2d`)
    of the mode features, by default ``cof_09max`` against ``ln(initial_slope)``:
    the pair by which the thesis told High 1 from High 2 (Fig. 5.30 b; the initial
@@ -34,7 +37,24 @@ Method
    ``max(min_curves, min_mode_share * group size)`` curves are dropped and their
    curves go to the nearest kept summit (distance in bandwidth units); two summits
    whose connecting line never drops below ``saddle_ratio`` of the lower summit are
-   one summit (merged into the higher).
+   one summit (merged into the higher).  Then the split test of G-means (Hamerly
+   & Elkan 2003): the curves of two summits, projected on the line through the
+   summits (each feature in units of its standard deviation over the two), are
+   tested for normality with the Anderson-Darling statistic ``A*^2`` (Stephens
+   1974, mean and variance estimated).  Below the critical value at significance
+   1e-4, ``split_critical_a2 = 1.8692``, the two are one family cut in two by an
+   undersmoothed density and are merged (the most normal pair first, then
+   again).  The test is made with the initial slope in logarithm and in linear
+   scale, and one normal projection suffices: a family of a positive quantity
+   may be normal or log-normal, and the logarithm skews a family whose relative
+   spread is large (Low, ``a = 0.065 +- 0.018``, whose lower tail made a summit
+   of its own in log scale, ``A*^2`` 2.05 there and 0.54 in linear scale).  Two
+   families such as High 1 and High 2 project to a clearly bimodal sample
+   (the smaller of the two ``A*^2`` 3.2-6.7 on eleven simulated campaigns); a
+   single family split by noise, or a class whose upper edge holds the tail of
+   the next class's family (the High 3 tail under 0.15, which made a summit of
+   its own beside the Medium curves), stays near normal along that line
+   (1.1-1.6).
 4. Rows.  For each representative curve, each key point and each fit parameter
    of its member curves gets a 1D Botev density (:func:`trispec.pipeline.kde.kde1d`);
    the *value* is its mode (the highest point), the *spread* the standard deviation
@@ -57,11 +77,27 @@ Method
 Limits
 ------
 The classes cut the continuous distribution of ``cof_half_slip`` at 0.07 and 0.15,
-so a class can hold the tail of a neighbouring family (a High 3 curve, ``a = 0.18``,
-has ``cof_half_slip`` about 0.165 and often falls below 0.15).  When that tail is
-large enough to form its own summit it becomes a representative curve of its own
-("Medium 1" above the proper "Medium 2").  That is what the data say; the thesis,
-reading its plots by eye, reported one summit for the medium and low classes.
+which has two consequences the per-class reading of the thesis shares:
+
+- A class holds the tails of its neighbours' families (a High 3 curve,
+  ``a = 0.18``, has ``cof_half_slip`` about 0.165 and often falls below 0.15).
+  Step 3 keeps such a tail with the class's own curves while the two look like
+  one family along the line between their summits, as on every simulated
+  campaign of the tests; a tail large and distinct enough to fail the test
+  (a neighbouring family several times larger than the class's own) becomes a
+  representative curve of its own.  Telling it apart would need the families
+  beyond the class limit; a rule that tried (a summit merged into the
+  neighbour's when the two classes' curves together made one summit) also
+  took the class's own family away when the families overlap as much as
+  Medium and Low, and is not used.
+- A family cut near its mode keeps only a plateau on the class side, and the
+  mode of its members lies anywhere on that plateau: with High 3 cut at
+  ``a`` about 0.167, the mode of ``a`` over the high class falls between 0.18
+  and 0.20 (beyond its spread from 0.18 in 3 of 40 synthetic campaigns that
+  put 43 % of High 3 below the limit).
+
+A family neither normal nor log-normal along the line to a neighbouring summit
+can be split in two.
 
 Names
 -----
@@ -78,6 +114,7 @@ from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
+from scipy import special
 from scipy.cluster.hierarchy import fcluster, linkage
 
 from trispec.pipeline.kde import KDEInputError, kde1d, kde2d
@@ -123,6 +160,12 @@ class RepresentativeConfig:
         A night with fewer curves of a class joins the nearest group.
     grid_2d : int
         Grid size of the 2D densities.
+    split_critical_a2 : float
+        Two summits stay apart only if their curves together, projected on the
+        line through the summits, are not normal: Anderson-Darling ``A*^2`` at
+        least this.  1.8692 is the critical value at significance 1e-4 (Stephens
+        1974, case 3), the one G-means uses to decide a split (Hamerly & Elkan
+        2003).
     """
 
     mode_features: tuple = ("cof_09max", "initial_slope")
@@ -135,6 +178,7 @@ class RepresentativeConfig:
     min_group_share: float = 0.1
     min_night_curves: int = 10
     grid_2d: int = 256
+    split_critical_a2: float = 1.8692
 
     @classmethod
     def from_any(cls, config: Any = None) -> "RepresentativeConfig":
@@ -222,6 +266,33 @@ def lognormal_through_points(slip_pct, cof) -> tuple[float, float, float]:
 
 # ------------------------------------------------------------------- night groups
 
+def night_separation(x, y) -> np.ndarray:
+    """Separation ``d' = sqrt(2) Phi^-1(AUC)`` of two samples, per column.
+
+    ``AUC`` is the probability that a value of ``y`` exceeds one of ``x`` (ties
+    count half: the Mann-Whitney ``U / (n_x n_y)``), clipped to half a pair from
+    0 and 1.  For two normal samples of equal spread ``d'`` is the difference of
+    their means in standard deviations; unlike a difference of medians over the
+    spreads it is not shrunk when a night holds two families (the September
+    nights of the thesis, High 1 with High 2), whose mixture has a wide spread.
+    Distribution-free and independent of the sample sizes.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.ndim == 1:
+        x, y = x[:, None], y[:, None]
+    out = np.empty(x.shape[1])
+    for k in range(x.shape[1]):
+        xs = np.sort(x[:, k])
+        below = np.searchsorted(xs, y[:, k], side="left")
+        upto = np.searchsorted(xs, y[:, k], side="right")
+        pairs = xs.size * y.shape[0]
+        auc = (below.sum() + 0.5 * (upto - below).sum()) / pairs
+        auc = min(max(auc, 0.5 / pairs), 1 - 0.5 / pairs)
+        out[k] = math.sqrt(2) * special.ndtri(auc)
+    return np.abs(out)
+
+
 def night_groups(df: pd.DataFrame, features, cfg: RepresentativeConfig) -> list[list[str]]:
     """Split the nights of one class into groups with different key-point medians."""
     nights = sorted(df["night"].astype(str).unique())
@@ -237,9 +308,14 @@ def night_groups(df: pd.DataFrame, features, cfg: RepresentativeConfig) -> list[
     mad = mad.loc[big].to_numpy(dtype=float)
     floor = 1e-3 * np.maximum(np.nanstd(df[list(features)].to_numpy(float), axis=0), 1e-12)
     mad = np.maximum(mad, floor)
-    # distance of two nights: difference of medians in units of their RMS spread
-    scale2 = 0.5 * (mad[:, None, :] ** 2 + mad[None, :, :] ** 2)
-    dist = np.sqrt((((med[:, None, :] - med[None, :, :]) ** 2) / scale2).sum(-1))
+    # distance of two nights: the separation d' of their curves, per feature, in
+    # quadrature (see night_separation)
+    values = {n: df.loc[df["night"].astype(str) == n, list(features)].to_numpy(float)
+              for n in big}
+    dist = np.zeros((len(big), len(big)))
+    for i, j in zip(*np.triu_indices(len(big), 1), strict=True):
+        dist[i, j] = dist[j, i] = float(np.sqrt(np.sum(
+            night_separation(values[big[i]], values[big[j]]) ** 2)))
     iu = np.triu_indices(len(big), 1)
     labels = fcluster(linkage(dist[iu], method="single"), t=cfg.night_link,
                       criterion="distance")
@@ -301,36 +377,67 @@ def _grid_summits(density, min_ratio):
     return summits, target
 
 
-def find_modes(points, cfg: RepresentativeConfig):
+def _density(pts, cfg: RepresentativeConfig):
+    """The 2D Botev density of ``pts`` on a robust box, or None if it cannot be had.
+
+    The box is the 1st..99th percentile, padded by a quarter range like kde2d.
+    """
+    lo, hi = np.percentile(pts, 1, axis=0), np.percentile(pts, 99, axis=0)
+    rng = np.where(hi > lo, hi - lo, np.maximum(np.abs(hi), 1e-6))
+    lims = ((lo[0] - rng[0] / 4, hi[0] + rng[0] / 4), (lo[1] - rng[1] / 4, hi[1] + rng[1] / 4))
+    try:
+        return kde2d(pts, n=cfg.grid_2d, limits=lims)
+    except KDEInputError:
+        return None
+
+
+def _cells(r, xy):
+    """Grid indices ``(iy, ix)`` of the points ``xy`` (..., 2) on the grid of ``r``."""
+    xy = np.asarray(xy, dtype=float)
+    dxg = r.x_grid[1] - r.x_grid[0]
+    dyg = r.y_grid[1] - r.y_grid[0]
+    ix = np.clip(np.rint((xy[..., 0] - r.x_grid[0]) / dxg).astype(int), 0, r.x_grid.size - 1)
+    iy = np.clip(np.rint((xy[..., 1] - r.y_grid[0]) / dyg).astype(int), 0, r.y_grid.size - 1)
+    return iy, ix
+
+
+def _saddle_ratio(r, p, q) -> float:
+    """Lowest density on the straight line from ``p`` to ``q`` over the lower end's.
+
+    ``r`` is a 2D density (:func:`trispec.pipeline.kde.kde2d`); ``p``, ``q`` points
+    in its coordinates.  1 means no dip between them, 0 a gap.
+    """
+    tt = np.linspace(0.0, 1.0, 101)[:, None]
+    line = np.asarray(p, float)[None, :] + tt * (np.asarray(q, float) - np.asarray(p, float))
+    dens = r.density[_cells(r, line)]
+    ends = min(dens[0], dens[-1])
+    return float(dens.min() / ends) if ends > 0 else 0.0
+
+
+def find_modes(points, cfg: RepresentativeConfig, log_columns=None):
     """Summits of the 2D Botev density of ``points`` (N, 2) and each point's summit.
 
-    Returns ``(centres (k, 2), labels (N,))``, centres ordered by decreasing
-    density; ``labels[i]`` indexes ``centres``.
+    ``log_columns`` (two booleans) marks the columns that hold the logarithm of a
+    feature; the normality test of the summit merging (module docstring, step 3)
+    is then also made on the feature itself.  Returns ``(centres (k, 2), labels
+    (N,))``, centres ordered by decreasing density; ``labels[i]`` indexes
+    ``centres``.
     """
     pts = np.asarray(points, dtype=float)
     N = pts.shape[0]
     if N < max(cfg.min_curves, 3):
         return np.nanmedian(pts, axis=0)[None, :], np.zeros(N, dtype=int)
-    # robust box (the 1st..99th percentile, padded by a quarter range like kde2d)
-    lo, hi = np.percentile(pts, 1, axis=0), np.percentile(pts, 99, axis=0)
-    rng = np.where(hi > lo, hi - lo, np.maximum(np.abs(hi), 1e-6))
-    lims = ((lo[0] - rng[0] / 4, hi[0] + rng[0] / 4), (lo[1] - rng[1] / 4, hi[1] + rng[1] / 4))
-    try:
-        r = kde2d(pts, n=cfg.grid_2d, limits=lims)
-    except KDEInputError:
+    r = _density(pts, cfg)
+    if r is None:
         return np.nanmedian(pts, axis=0)[None, :], np.zeros(N, dtype=int)
     dens = r.density
     summits, basin = _grid_summits(dens, cfg.min_peak_ratio)
     nx = r.x_grid.size
-    dxg = r.x_grid[1] - r.x_grid[0]
-    dyg = r.y_grid[1] - r.y_grid[0]
-    ix = np.clip(np.rint((pts[:, 0] - r.x_grid[0]) / dxg).astype(int), 0, nx - 1)
-    iy = np.clip(np.rint((pts[:, 1] - r.y_grid[0]) / dyg).astype(int), 0, r.y_grid.size - 1)
+    iy, ix = _cells(r, pts)
     cell_summit = basin[iy * nx + ix]
     flat = dens.ravel()
     order = summits[np.argsort(-flat[summits])]
     centres = np.c_[r.x_grid[order % nx], r.y_grid[order // nx]]
-    heights = flat[order]
     labels = np.full(N, -1)
     for k, s in enumerate(order):
         labels[cell_summit == s] = k
@@ -359,14 +466,7 @@ def find_modes(points, cfg: RepresentativeConfig):
         merged = False
         for i in range(len(keep)):
             for j in range(i + 1, len(keep)):
-                p, q = centres[keep[i]], centres[keep[j]]
-                tt = np.linspace(0, 1, 101)
-                line = p[None, :] + tt[:, None] * (q - p)[None, :]
-                lx = np.clip(np.rint((line[:, 0] - r.x_grid[0]) / dxg).astype(int), 0, nx - 1)
-                ly = np.clip(np.rint((line[:, 1] - r.y_grid[0]) / dyg).astype(int), 0,
-                             r.y_grid.size - 1)
-                low = dens[ly, lx].min()
-                if low >= cfg.saddle_ratio * min(heights[keep[i]], heights[keep[j]]):
+                if _saddle_ratio(r, centres[keep[i]], centres[keep[j]]) >= cfg.saddle_ratio:
                     labels[labels == keep[j]] = keep[i]
                     keep.pop(j)
                     merged = True
@@ -374,11 +474,69 @@ def find_modes(points, cfg: RepresentativeConfig):
             if merged:
                 break
     labels = reassign(keep)
+    # merge summits whose curves together are one family: normal along their line,
+    # in the features as given or with the log features taken back to linear
+    spaces = [(pts, centres)]
+    logs = np.zeros(pts.shape[1], bool) if log_columns is None else np.asarray(log_columns)
+    if logs.any():
+        spaces.append((np.where(logs, np.exp(pts), pts), np.where(logs, np.exp(centres), centres)))
+    while len(keep) > 1:
+        pairs = [(min(anderson_darling_normal(_projection(x, labels, keep[i], keep[j], c))
+                      for x, c in spaces), i, j)
+                 for i in range(len(keep)) for j in range(i + 1, len(keep))]
+        stat, i, j = min(pairs)
+        if not stat < cfg.split_critical_a2:
+            break
+        labels[labels == keep[j]] = keep[i]     # into the higher summit
+        keep.pop(j)
     remap = {k: n for n, k in enumerate(keep)}
     return centres[keep], np.array([remap[v] for v in labels])
 
 
-# ------------------------------------------------------------------------ main
+def _projection(pts, labels, i, j, centres):
+    """The points of summits ``i`` and ``j`` projected on the line through them.
+
+    Each feature in units of its standard deviation over the two summits' points,
+    so that the direction does not depend on the units of the features.
+    """
+    u = pts[(labels == i) | (labels == j)]
+    sd = np.maximum(u.std(axis=0), 1e-300)
+    v = (centres[j] - centres[i]) / sd
+    return (u / sd) @ (v / max(np.linalg.norm(v), 1e-300))
+
+
+def anderson_darling_normal(x) -> float:
+    """Anderson-Darling statistic for normality, mean and variance estimated.
+
+    ``A*^2 = A^2 (1 + 4/n - 25/n^2)`` (Stephens 1974, case 3), the form whose
+    critical values do not depend on ``n``; ``A^2`` is the statistic of
+    :func:`scipy.stats.anderson` (sample standard deviation with ``ddof=1``).
+    Returns inf for fewer than 8 values or no spread (nothing to merge on).
+    """
+    x = np.sort(np.asarray(x, dtype=float))
+    n = x.size
+    sd = x.std(ddof=1) if n > 1 else 0.0
+    if n < 8 or not sd > 0:
+        return math.inf
+    z = (x - x.mean()) / sd
+    logcdf = special.log_ndtr(z)
+    logsf = special.log_ndtr(-z)
+    i = np.arange(1, n + 1)
+    a2 = -n - np.sum((2 * i - 1) * (logcdf + logsf[::-1])) / n
+    return float(a2 * (1 + 4 / n - 25 / n ** 2))
+
+
+@dataclasses.dataclass
+class _Family:
+    """One summit of a class and night group, before naming (internal)."""
+
+    cls: str
+    group: int
+    nights: list
+    members: pd.DataFrame
+    centre: np.ndarray           # the summit, in the mode features (log where configured)
+    logs: list
+
 
 def _usable(classifier: pd.DataFrame) -> pd.DataFrame:
     df = _valid_with_class(classifier)
@@ -434,7 +592,7 @@ def representative_curves(classifier: pd.DataFrame, *, group_nights: bool = True
     cfg = RepresentativeConfig.from_any(config)
     df = _usable(classifier)
     feats = list(cfg.mode_features)
-    reps = []
+    families: list[_Family] = []
     for cls in reversed(CLASSES):                   # high, medium, low as in Table 5.4
         sub = df.loc[df["friction_class"] == cls]
         if len(sub) < cfg.min_curves:
@@ -451,7 +609,6 @@ def representative_curves(classifier: pd.DataFrame, *, group_nights: bool = True
             groups = night_groups(tf, feats, cfg)
         else:
             groups = [sorted(sub["night"].astype(str).unique())] if "night" in sub else [[]]
-        found = []
         for gi, nights in enumerate(groups, start=1):
             inside = (np.ones(len(sub), bool) if not nights
                       else sub["night"].astype(str).isin(nights).to_numpy())
@@ -459,25 +616,26 @@ def representative_curves(classifier: pd.DataFrame, *, group_nights: bool = True
             if len(members) < cfg.min_curves:
                 continue
             pts = tf.loc[inside, feats].to_numpy(float)
-            centres, labels = find_modes(pts, cfg)
-            for k, use in enumerate(logs):
-                if use:
-                    centres[:, k] = np.exp(centres[:, k])
-            fam = []
+            centres, labels = find_modes(pts, cfg, logs)
             for k in range(len(centres)):
                 m = members.loc[labels == k]
                 if len(m) >= min(cfg.min_curves, len(members)):
-                    fam.append((m, centres[k]))
-            fam.sort(key=lambda t: -float(np.median(t[0]["cof_max"])))
-            found += [(gi, nights, m, centre) for m, centre in fam]
-        for number, (gi, nights, m, centre) in enumerate(found, start=1):
+                    families.append(_Family(cls, gi, list(nights), m, centres[k].copy(), logs))
+    reps = []
+    for cls in reversed(CLASSES):
+        found = sorted((f for f in families if f.cls == cls),
+                       key=lambda f: (f.group, -float(np.median(f.members["cof_max"]))))
+        for number, f in enumerate(found, start=1):
             name = cls.capitalize() if len(found) == 1 else f"{cls.capitalize()} {number}"
-            reps.append((name, cls, gi, nights, m, centre))
+            centre = np.array([np.exp(v) if use else v
+                               for v, use in zip(f.centre, f.logs, strict=True)])
+            reps.append((name, f, centre))
 
     kp_rows, fit_rows = [], []
-    for name, cls, gi, nights, m, centre in reps:
-        base = {"representative": name, "friction_class": cls, "night_group": gi,
-                "nights": ";".join(nights), "n_curves": len(m)}
+    for name, f, centre in reps:
+        m = f.members
+        base = {"representative": name, "friction_class": f.cls, "night_group": f.group,
+                "nights": ";".join(f.nights), "n_curves": len(m)}
         modes = {}
         for col in TABLE_5_4_ORDER:
             value, spread = mode_and_spread(m[col])

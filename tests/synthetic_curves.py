@@ -37,7 +37,14 @@ def draw_parameters(rng, classes, spread=True):
         return base[:, 0].copy(), base[:, 1].copy(), base[:, 2].copy()
     sa = np.array([SPREAD_A[k] for k in classes])
     a = base[:, 0] + sa * rng.standard_normal(len(classes))
-    a = np.maximum(a, 0.4 * base[:, 0])
+    # a normal truncated at 0.2 times the class's a (at least 2.9 standard
+    # deviations out): values below are drawn anew.  Clipping them would pile
+    # identical curves into a spike, and a cut close to the mean leaves a sharp
+    # edge; either is a family of its own to a density estimate.
+    low = a < 0.2 * base[:, 0]
+    while low.any():
+        a[low] = base[low, 0] + sa[low] * rng.standard_normal(int(low.sum()))
+        low = a < 0.2 * base[:, 0]
     b = base[:, 1] + SPREAD_B * rng.standard_normal(len(classes))
     c = base[:, 2] * (1 + SPREAD_C_REL * rng.standard_normal(len(classes)))
     return a, b, c

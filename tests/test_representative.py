@@ -7,10 +7,12 @@ from synthetic_curves import SPREAD_A, TABLE_5_5, simulated_classifier
 
 from trispec.pipeline.representative import (
     RepresentativeConfig,
+    anderson_darling_normal,
     find_modes,
     lognormal_through_points,
     mode_and_spread,
     night_groups,
+    night_separation,
     representative_curves,
 )
 
@@ -18,26 +20,29 @@ from trispec.pipeline.representative import (
 @pytest.fixture(scope="module", params=[11, 12])
 def campaign(request):
     rng = np.random.default_rng(request.param)
-    df, truth, _ = simulated_classifier(rng)
-    return df, truth, representative_curves(df)
+    df, truth, abc = simulated_classifier(rng)
+    return df, (truth, abc), representative_curves(df)
 
 
 def test_five_representative_curves_match_table_5_5_within_spread(campaign):
-    df, truth, (kp, fits) = campaign
+    df, (truth, abc), (kp, fits) = campaign
     assert fits.representative.tolist() == ["High 1", "High 2", "High 3", "Medium", "Low"]
     for _, row in fits.iterrows():
         a, b, c = TABLE_5_5[row.representative]
+        if row.representative == "High 3":
+            # The limit 0.15 cuts High 3 near its mode (43 % of its curves fall
+            # below, into the medium class: see the module's Limits): what the
+            # high class holds of it is a plateau from a = 0.167 up, and the
+            # representative is compared with the mode of the generating a of
+            # exactly those curves.
+            held = (truth == "High 3") & (df.friction_class == "high").to_numpy()
+            a = mode_and_spread(abc[0][held])[0]
         assert abs(row.a - a) <= row.a_spread, row.representative
         assert abs(row.b - b) <= row.b_spread, row.representative
         assert abs(row.c - c) <= row.c_spread, row.representative
         # Eq. 5.2 through the modal key points (the thesis's Table 5.5 route)
         assert abs(row.a_keypoints - a) <= row.a_spread
         assert abs(row.b_keypoints - b) <= 2 * row.b_spread
-    # the spread of a recovers the per-curve spread it was drawn with (the ± of
-    # Table 5.4); not for High 3, whose low tail the class limit 0.15 cuts off
-    for _, row in fits.iterrows():
-        if row.representative != "High 3":
-            assert row.a_spread == pytest.approx(SPREAD_A[row.representative], rel=0.3)
     # High 1 and High 2 come from the first three nights, High 3 from the rest
     first = fits.set_index("representative").nights
     assert first["High 1"] == first["High 2"]
@@ -46,7 +51,7 @@ def test_five_representative_curves_match_table_5_5_within_spread(campaign):
 
 
 def test_keypoint_rows_are_table_5_4_like(campaign):
-    df, truth, (kp, fits) = campaign
+    df, _, (kp, fits) = campaign
     assert set(kp.parameter) == {"initial_slope", "cof_max", "slip_at_cof_max", "cof_09max",
                                  "slip_at_cof_09max", "cof_15", "slope_15"}
     table = kp.pivot(index="parameter", columns="representative", values="value")
@@ -115,7 +120,7 @@ def test_night_groups_split_jumps_and_chain_drifts():
 
 
 def test_invalid_and_failed_rows_are_ignored(campaign):
-    df, truth, (kp, fits) = campaign
+    df, _, (kp, fits) = campaign
     spoiled = df.copy()
     spoiled.loc[::2, "valid"] = False
     spoiled.loc[1::4, "fit_ok"] = False
@@ -125,3 +130,104 @@ def test_invalid_and_failed_rows_are_ignored(campaign):
     assert fits2.representative.tolist()[:2] == ["High 1", "High 2"]
     with pytest.raises(ValueError, match="Invalid representative-curve settings"):
         representative_curves(df, config={"nonsense": 1})
+
+
+def test_anderson_darling_statistic_matches_scipy():
+    from scipy import stats
+
+    rng = np.random.default_rng(3)
+    for x in (rng.normal(2.0, 0.5, 40), rng.lognormal(0.0, 0.8, 300)):
+        n = x.size
+        ref = stats.anderson(x, dist="norm", method="interpolate").statistic
+        assert anderson_darling_normal(x) == pytest.approx(ref * (1 + 4 / n - 25 / n ** 2),
+                                                           rel=1e-10)
+    # the G-means critical value: a normal sample passes, two families do not
+    assert anderson_darling_normal(rng.normal(0, 1, 400)) < 1.8692
+    assert anderson_darling_normal(np.r_[rng.normal(0, 1, 200), rng.normal(3.5, 1, 200)]) > 1.8692
+    assert anderson_darling_normal([1.0, 2.0, 3.0]) == np.inf          # too few to judge
+
+
+def test_night_separation_is_d_prime_and_not_shrunk_by_a_mixture():
+    rng = np.random.default_rng(5)
+    x = rng.normal(0.0, 1.0, (4000, 1))
+    assert night_separation(x, x + 2.0)[0] == pytest.approx(2.0, abs=0.1)
+    assert night_separation(x + 2.0, x)[0] == pytest.approx(2.0, abs=0.1)     # symmetric
+    assert night_separation(x, x)[0] == pytest.approx(0.0, abs=0.05)
+    # a September-like night (High 1 with High 2, in cof_09max) against a later
+    # one (High 3): the wide spread of the mixture does not bring them together
+    sept = np.r_[rng.normal(0.33, 0.045, 70), rng.normal(0.27, 0.035, 50)]
+    late = rng.normal(0.17, 0.028, 25)
+    assert night_separation(sept, late)[0] > 3.0
+
+
+def test_night_groups_keep_two_family_nights_apart_from_the_rest():
+    """The first nights hold High 1 and High 2, the later High 3 with few curves."""
+    rng = np.random.default_rng(33)
+    rows = []
+    for i in range(3):
+        for centre, sd, n in (((0.33, -0.1), (0.045, 0.3), 72), ((0.27, -1.0), (0.035, 0.3), 48)):
+            v = rng.normal(centre, sd, (n, 2))
+            rows += [{"night": f"2008-09-{i + 10}", "cof_09max": p, "initial_slope": q}
+                     for p, q in v]
+    for i in range(4):
+        v = rng.normal((0.17, -1.4), (0.025, 0.25), (25, 2))
+        rows += [{"night": f"2008-10-{i + 10}", "cof_09max": p, "initial_slope": q} for p, q in v]
+    groups = night_groups(pd.DataFrame(rows), ["cof_09max", "initial_slope"],
+                          RepresentativeConfig())
+    assert groups == [[f"2008-09-{i + 10}" for i in range(3)],
+                      [f"2008-10-{i + 10}" for i in range(4)]]
+
+
+def test_a_family_skewed_by_the_logarithm_stays_one_summit():
+    """Low-like curves (a = 0.065 +- 28 %) with the initial slope in log scale.
+
+    The logarithm gives the family a long lower tail, which the density can make
+    a second summit of; the normality test in linear scale keeps it one family.
+    Without ``log_columns`` the test only sees the skewed log scale and splits
+    more often.
+    """
+    cfg = RepresentativeConfig()
+    split_with = split_without = 0
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        a = rng.normal(0.065, 0.018, 400)
+        a = a[a > 0.013]
+        cof = 0.9 * a + rng.normal(0, 0.003, a.size)
+        slope = 1.6 * a * np.exp(rng.normal(0, 0.1, a.size))
+        pts = np.c_[cof, np.log(slope)]
+        split_with += len(find_modes(pts, cfg, (False, True))[0]) > 1
+        split_without += len(find_modes(pts, cfg)[0]) > 1
+    assert split_with <= 1
+    assert split_without >= 4
+
+
+def test_five_representative_curves_over_many_campaigns():
+    """The five families of Table 5.5 on twenty synthetic campaigns.
+
+    Each campaign puts about 40 % of High 3 below the limit 0.15 into the medium
+    class and the tails of Medium into its neighbours; none of that may make a
+    sixth representative curve, nor merge two of the five.  The spreads recover
+    the per-curve spread of ``a`` the families were drawn with (the ± of Table
+    5.4); campaign to campaign they scatter by some 15 %.  High 3 is cut near its
+    mode by the class limit (module docstring, Limits), so its mode of ``a`` may
+    fall beyond its spread from 0.18 in a few campaigns.
+    """
+    names, ratios, hits = [], [], {k: [] for k in TABLE_5_5}
+    for seed in range(101, 121):
+        df, truth, _ = simulated_classifier(np.random.default_rng(seed), per_night=200)
+        _, fits = representative_curves(df)
+        names.append(tuple(fits.representative))
+        for _, row in fits.iterrows():
+            a, b, c = TABLE_5_5[row.representative]
+            hits[row.representative].append(
+                abs(row.a - a) <= row.a_spread and abs(row.b - b) <= row.b_spread
+                and abs(row.c - c) <= row.c_spread)
+            if row.representative != "High 3":
+                ratios.append(row.a_spread / SPREAD_A[row.representative])
+    assert all(n == ("High 1", "High 2", "High 3", "Medium", "Low") for n in names), names
+    for name in ("High 1", "High 2", "Medium", "Low"):
+        assert np.mean(hits[name]) >= 0.95, (name, hits[name])
+    assert np.mean(hits["High 3"]) >= 0.8, hits["High 3"]
+    ratios = np.array(ratios)
+    assert 0.9 <= np.median(ratios) <= 1.1
+    assert np.mean(np.abs(ratios - 1) <= 0.3) >= 0.9, ratios

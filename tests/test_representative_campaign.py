@@ -2,7 +2,12 @@
 classes of Table 5.5 gives the five representative curves back through the pipeline.
 
 Nights as in the thesis: High 1 and High 2 in the first three (September) nights,
-High 3, Medium and Low in the October/November nights.
+High 3, Medium and Low in the October/November nights.  Two recordings: seed 55
+puts a third of High 3 below the class limit 0.15, where it made a second summit
+in the medium class (a sixth curve, "Medium 1", before the normality test of
+step 3 in trispec.pipeline.representative); seed 33 has a September night whose
+two families' spread brought it within reach of the later nights (all nights one
+group, before the rank-based night separation).
 """
 
 from __future__ import annotations
@@ -18,8 +23,8 @@ TABLE_5_5 = {"High 1": (0.37, 0.98, 7.58), "High 2": (0.30, 1.03, 4.98),
              "Low": (0.065, 0.83, 5.16)}
 
 
-@pytest.fixture(scope="module")
-def representative(tmp_path_factory):
+@pytest.fixture(scope="module", params=[55, 33])
+def representative(request, tmp_path_factory):
     root = tmp_path_factory.mktemp("rep")
     early = ("High 1", "High 2")
     late = ("High 3", "Medium", "Low")
@@ -32,7 +37,7 @@ def representative(tmp_path_factory):
             ("2008-11-04_hoekselijn", "hoekselijn"), ("2008-11-12_zeeuwselijn", "zeeuwselijn"))])
     realities = Realities.none().replace(vibration_noise=True, spikes=True, zero_drift=True,
                                          time_jitter=True, dgps_fallback=True)
-    cfg = SimConfig(seed=55, nights=nights, run_duration_s=720.0, realities=realities,
+    cfg = SimConfig(seed=request.param, nights=nights, run_duration_s=720.0, realities=realities,
                     video=False)
     sim = simulate_campaign(root / "sim", cfg)
     out = root / "out"
@@ -47,25 +52,14 @@ def _within(row, abc):
 
 
 def test_five_classes_come_back_within_their_spread(representative):
-    """Each generating class has a representative curve within its spread.
-
-    A sixth may appear: High 3 (a = 0.18 +- 0.031) puts about a third of its curves
-    below the Table 5.3 limit 0.15, into the medium class, where they form a second
-    summit ("Medium 1") beside the Medium curves.  That extra summit must then be
-    the High 3 tail: a high-side maximum COF close to the limit, not a stray mode.
-    """
-    fits = representative
-    assert 5 <= len(fits) <= 6
-    matched = {}
+    """Exactly five representative curves, each within its spread of its class."""
+    fits = representative.set_index("representative")
+    assert list(fits.index) == ["High 1", "High 2", "High 3", "Medium", "Low"]
     for name, abc in TABLE_5_5.items():
-        hits = fits[fits.apply(lambda r, abc=abc: _within(r, abc), axis=1)]
-        assert len(hits) >= 1, (name, fits[["representative", "a", "b", "c"]])
-        matched[name] = hits["representative"].tolist()
-    extra = set(fits["representative"]) - {r for v in matched.values() for r in v}
-    for name in extra:
-        row = fits.set_index("representative").loc[name]
-        assert row["friction_class"] == "medium"
-        assert abs(row["a"] - TABLE_5_5["High 3"][0]) <= 0.031 * 1.5, row
+        assert _within(fits.loc[name], abc), (name, fits.loc[name, ["a", "b", "c"]])
+    # and not within the spread of any other class
+    for name, row in fits.iterrows():
+        assert [k for k, abc in TABLE_5_5.items() if _within(row, abc)] == [name]
 
 
 def test_high_1_and_2_belong_to_the_september_nights(representative):
