@@ -646,7 +646,7 @@ def solve_load_sharing(system: TriboSystem, sum_velocity, slip=2.0, film_reducti
     f_h = x * fn
     a_c = np.minimum(rough.area_fraction(hs), 1.0) * a_nom
     p_h = f_h / a_nom
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", over="ignore"):     # gamma -> inf as a share -> 0
         g1 = fn / f_h
         g2 = np.where(f_c > 0, fn / np.where(f_c > 0, f_c, 1.0), np.inf)
     nan = np.full(vb.shape, np.nan)

@@ -125,6 +125,10 @@ def maxwell_stress_analytic(s, xi, deborah, law="newtonian"):
     ``"eyring"``: Eq. H.11, ``tau_bar = 2 atanh{xi tanh(r s / 2D) / (r + tanh(r s/2D))}``,
     ``r = sqrt(1 + xi^2)``; it solves ``D dtau/ds = xi - sinh(tau)`` exactly (checked by
     substitution ``u = tanh(tau/2)``) and tends to ``asinh(xi)`` for ``s >> D``.
+    It is evaluated as ``log((1 + u) / (1 - u))`` of its atanh argument ``u``, with
+    ``1 - u`` from ``r - xi = 1 / (r + xi)`` and ``1 - tanh``: accurate up to
+    ``xi ~ 1e300`` (the printed form overflows in ``xi^2`` and loses ``1 - u`` to
+    round-off as ``u -> 1``).
     """
     check_option("law", law, ANALYTIC_LAWS)
     s = np.asarray(s, dtype=float)
@@ -137,9 +141,16 @@ def maxwell_stress_analytic(s, xi, deborah, law="newtonian"):
         if law == "elastic_plastic":
             t = np.minimum(t, 1.0)
     else:
-        r = np.sqrt(1.0 + a * a)
-        th = np.tanh(r * s / (2.0 * d))
-        t = 2.0 * np.arctanh(a * th / (r + th))
+        # 2 atanh(u), u = a th / (r + th), as log((1 + u) / (1 - u)) with
+        # 1 - u = ((r - a) + a (1 - th) + th) / (r + th): no overflow of a^2 and no
+        # cancellation in 1 - u when u is close to 1 (large xi or s >> D)
+        r = np.hypot(1.0, a)
+        y = r * s / (2.0 * d)
+        th = np.tanh(y)
+        with np.errstate(over="ignore"):
+            one_minus_th = 2.0 / (1.0 + np.exp(2.0 * y))
+        den = 1.0 / (r + a) + a * one_minus_th + th
+        t = np.log(r + th * (1.0 + a)) - np.log(den)
     return sgn * t
 
 

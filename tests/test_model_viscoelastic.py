@@ -54,6 +54,22 @@ def test_eyring_analytic_solves_the_ode():
     assert maxwell_stress_analytic(0.0, xi, deb, "eyring") == 0.0
 
 
+@pytest.mark.parametrize("xi", [1e3, 1e8, 1e150, 1e300])
+def test_eyring_analytic_at_extreme_shear_rates(xi):
+    # H.11 for xi >> 1 and s >> D: the steady Eyring stress asinh(xi), without the
+    # overflow of xi^2 or the cancellation in atanh near 1 (and odd in xi)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # s0: r s / 2D = 0.1, still in the entry transient
+        t = maxwell_stress_analytic(np.array([2e-4 / xi, 1.0, 100.0]), xi, 1e-3, "eyring")
+    assert t[2] == pytest.approx(np.arcsinh(xi), rel=1e-12)
+    assert t[1] == pytest.approx(np.arcsinh(xi), rel=1e-12)
+    assert t[0] == pytest.approx(2 * np.arctanh(np.tanh(0.1)), rel=2e-3)     # xi >> 1
+    assert maxwell_stress_analytic(100.0, -xi, 1e-3, "eyring") == pytest.approx(-t[2])
+
+
 def test_newtonian_friction_closed_form_vs_quadrature_of_6_17():
     # Eq. I.4 against a direct 2-D integration of Eq. 6.17 with the H.5 field
     for deb in (0.1, 1.0, 4.0):
