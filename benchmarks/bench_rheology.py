@@ -13,6 +13,8 @@ G' = 45 MPa (Table 6.4), with 0.002 COF noise and spikes.
    (scipy least squares per curve) on the first ``n_baseline`` curves.
 
 3. The same two for the Eyring fit alone (``model="eyring"``).
+4. Step 1 with the per-curve part mapped over a process pool of all cores
+   (``mapper=``, what ``run --workers N`` does), against step 1.
 
 Prints curves per second of each, the ratios, the agreement of the two on the common
 curves, and the tau_0 recovery of the Eyring curves.
@@ -78,9 +80,25 @@ def main(n_curves=1000, n_baseline=50):
         R.invert_curve(sp, f, model="eyring", speed_kmh=80.0, normal_load=1200.0, **KW)
     t_1e = time.perf_counter() - t0
 
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    cores = os.cpu_count() or 1
+    with ProcessPoolExecutor(max_workers=cores) as pool:
+        pool.submit(int).result()                      # start the workers before timing
+        t0 = time.perf_counter()
+        pooled = R.invert_many(
+            curves, speed_kmh=80.0, normal_load=1200.0, model="auto",
+            mapper=lambda f, t: list(pool.map(f, t, chunksize=max(1, n_curves // (4 * cores)))),
+            **KW)
+        t_pool = time.perf_counter() - t0
+    assert [m.model for m in pooled] == [m.model for m in many]
+
     cps_b, cps_1 = n_curves / t_batch, nb / t_one
     print(f"  batched invert_many (auto)     : {t_batch:8.2f} s  {cps_b:8.1f} curves/s")
     print(f"  per curve invert_curve (auto)  : {t_one:8.2f} s  {cps_1:8.1f} curves/s ({nb} curves)")
+    print(f"  invert_many (auto), {cores} processes: {t_pool:8.2f} s  "
+          f"{n_curves / t_pool:8.1f} curves/s ({t_batch / t_pool:.2f}x over one process)")
     print(f"  batched invert_many (eyring)   : {t_be:8.2f} s  {n_curves / t_be:8.1f} curves/s")
     print(
         f"  per curve invert_curve (eyring): {t_1e:8.2f} s  {nb / t_1e:8.1f} curves/s ({nb} curves)"

@@ -1896,6 +1896,7 @@ def invert_many(
     side="traction",
     min_slip_pct=MIN_SLIP_PCT,
     max_points=60,
+    mapper=None,
 ) -> list:
     """Invert many curves; one :class:`InversionResult` per curve, in order.
 
@@ -1909,6 +1910,12 @@ def invert_many(
     calibration : Calibration, optional
     viscosity, inlet_temperature, side, min_slip_pct, max_points
         As :func:`invert_curve`.
+    mapper : callable, optional
+        ``mapper(func, tasks) -> results in order``, like the builtin ``map``
+        (default) or ``concurrent.futures.Executor.map``: runs the per-curve step
+        (the model choice and the Maxwell-Eyring fits, about a second a curve) on
+        other processes or machines.  ``func`` is a module-level function and the
+        tasks pickle.
 
     Returns
     -------
@@ -1968,24 +1975,36 @@ def invert_many(
         if model in ("auto", "eyring", "maxwell")
         else None
     )
-    for j, i in enumerate(keep):
-        c, vi, ci = prepared[j], float(vk[j]), contacts[j]
-
-        def mx(c=c, vi=vi, ci=ci, j=j):
-            return fit_eyring(c, vi, ci, shear_modulus=True, start=ey[j].rheology, **kw)
-
-        if model == "bl":
-            r = bl[j]
-        elif model == "eyring":
-            r = ey[j]
-        elif model == "maxwell":
-            r = mx()
-        else:
-            r = _auto(c, {"bl": bl[j], "eyring": ey[j]}, mx)
-        if model != "auto":
-            r.reason = "requested"
+    tasks = [(model, prepared[j], float(vk[j]), contacts[j],
+              bl[j] if bl is not None else None, ey[j] if ey is not None else None, kw)
+             for j in range(len(keep))]
+    results = list(map(_finish_one, tasks) if mapper is None else mapper(_finish_one, tasks))
+    for i, r in zip(keep, results, strict=True):
         out[i] = r
     return out
+
+
+def _finish_one(task) -> InversionResult:
+    """The per-curve end of :func:`invert_many` (a module-level function, to be mapped
+    over processes or a dask cluster): the model choice, with the Maxwell-Eyring fit
+    where asked for or where ``auto`` finds Eyring wanting.
+    """
+    model, c, vi, ci, bl, ey, kw = task
+
+    def mx():
+        return fit_eyring(c, vi, ci, shear_modulus=True, start=ey.rheology, **kw)
+
+    if model == "bl":
+        r = bl
+    elif model == "eyring":
+        r = ey
+    elif model == "maxwell":
+        r = mx()
+    else:
+        r = _auto(c, {"bl": bl, "eyring": ey}, mx)
+    if model != "auto":
+        r.reason = "requested"
+    return r
 
 
 def fit_class(
@@ -2367,6 +2386,7 @@ def rheology_stage(
     representative_fits=None,
     write=True,
     min_slip_pct=MIN_SLIP_PCT,
+    mapper=None,
 ):
     """Invert the representative curves of every class and every valid low curve.
 
@@ -2393,6 +2413,8 @@ def rheology_stage(
         Write ``OUT/rheology.csv``.
     min_slip_pct : float
         See :func:`prepare_curve`.
+    mapper : callable, optional
+        As :func:`invert_many` (the per-curve fits on a process pool or cluster).
 
     Returns
     -------
@@ -2486,6 +2508,7 @@ def rheology_stage(
             model=model,
             calibration=calibration,
             min_slip_pct=min_slip_pct,
+            mapper=mapper,
         )
         if jobs
         else []

@@ -9,6 +9,7 @@ writes the outputs of the contract (part B) through ``trispec.reports``.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -395,7 +396,7 @@ def run_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights=(),
     result = CampaignResult(campaign, out_dir, results, cfg, processed)
     df = write_outputs(result, skip=skip, progress=stage_progress)
     if "rheology" not in skip:
-        _rheology(out_dir, df, campaign, stage_progress)
+        _rheology(out_dir, df, campaign, stage_progress, workers, scheduler)
     else:  # a rheology table of other curves would mislead: a skipped output is absent
         (out_dir / "rheology.csv").unlink(missing_ok=True)
     if "report" not in skip:
@@ -412,13 +413,40 @@ def run_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights=(),
     return result
 
 
-def _rheology(out_dir: Path, classifier, campaign: Campaign, stage_progress) -> None:
+@contextlib.contextmanager
+def _mapper(workers: int, scheduler):
+    """A ``map(func, tasks)`` over the run executor's resources: here, a local
+    process pool, or a dask.distributed cluster (results in task order).
+    """
+    if scheduler:
+        from dask.distributed import Client
+
+        client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
+        try:
+            yield lambda func, tasks: client.gather(client.map(func, list(tasks), pure=False))
+        finally:
+            if client is not scheduler:
+                client.close()
+    elif workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            def pmap(func, tasks):
+                tasks = list(tasks)
+                return list(pool.map(func, tasks,
+                                     chunksize=max(1, len(tasks) // (4 * workers))))
+            yield pmap
+    else:
+        yield None
+
+
+def _rheology(out_dir: Path, classifier, campaign: Campaign, stage_progress,
+              workers: int = 1, scheduler=None) -> None:
     """Invert the friction model for the representative and the low curves.
 
     Writes ``OUT/rheology.csv`` (``trispec.pipeline.rheology.rheology_stage``).  The
     measuring-wheel contact comes from the campaign calibration (wheel and rail radii,
-    steel); per-night gains do not change the geometry.  A failure here is reported in
-    the file, never stops the campaign outputs.
+    steel); per-night gains do not change the geometry.  The per-curve fits run on
+    the ``workers`` processes or the dask cluster the runs used.  A failure here is
+    reported in the file, never stops the campaign outputs.
     """
     from .rheology import rheology_stage
 
@@ -429,7 +457,8 @@ def _rheology(out_dir: Path, classifier, campaign: Campaign, stage_progress) -> 
     except CalibrationError:
         calib = None
     if len(classifier) and "valid" in classifier:
-        rheology_stage(out_dir, classifier, None, calib)
+        with _mapper(workers, scheduler) as mapper:
+            rheology_stage(out_dir, classifier, None, calib, mapper=mapper)
     hook("rheology", 1, 1)
 
 

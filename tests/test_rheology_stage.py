@@ -52,7 +52,8 @@ def test_rheology_layer_matches_forward_model_and_dispatch():
     )
 
 
-def test_campaign_low_layer_comes_back_in_rheology_csv(tmp_path):
+def _campaign():
+    """A campaign-like classifier and curves: a low class from LOW_LAYER, a BL high class."""
     # a campaign whose low class was generated from a chosen rheology (and a BL high class)
     rows, curves = [], {}
     for i in range(6):
@@ -91,6 +92,11 @@ def test_campaign_low_layer_comes_back_in_rheology_csv(tmp_path):
     fits = pd.DataFrame(
         [{"representative": "High 1", "friction_class": "high", "a": 0.37, "b": 0.98, "c": 7.58}]
     )  # Table 5.5 High 1
+    return df, curves, fits
+
+
+def test_campaign_low_layer_comes_back_in_rheology_csv(tmp_path):
+    df, curves, fits = _campaign()
     tab = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None, representative_fits=fits)
     back = pd.read_csv(tmp_path / "rheology.csv")
     # class row, representative, 3 valid low, 1 unreadable, 1 without speed
@@ -112,6 +118,43 @@ def test_campaign_low_layer_comes_back_in_rheology_csv(tmp_path):
     rep = back[back["kind"] == "representative"].iloc[0]
     assert rep["curve_id"] == "representative/High 1" and rep["model"] in R.MODELS
     assert isinstance(rep["reason"], str) and "BIC" in rep["reason"]
+
+
+def test_per_curve_fits_on_a_process_pool_equal_the_serial_ones(tmp_path):
+    """The per-curve step mapped over other processes (run --workers N) changes nothing."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    df, curves, fits = _campaign()
+    kw = dict(representative_fits=fits, write=False)
+    serial = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None, **kw)
+    calls = []
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        def mapper(func, tasks):
+            tasks = list(tasks)
+            calls.append(len(tasks))
+            return list(pool.map(func, tasks))
+
+        pooled = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None, mapper=mapper,
+                                  **kw)
+    assert calls == [4]                      # the representative and the three valid low
+    pd.testing.assert_frame_equal(serial, pooled)
+
+
+def test_per_curve_fits_on_a_dask_cluster_equal_the_serial_ones(tmp_path):
+    """The runner's mapper for run --scheduler: the per-curve fits on dask workers."""
+    distributed = pytest.importorskip("dask.distributed")
+    from trispec.pipeline.runner import _mapper
+
+    df, curves, fits = _campaign()
+    kw = dict(representative_fits=fits, write=False)
+    serial = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None, **kw)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client, _mapper(1, client) as mapper:
+        assert mapper is not None
+        on_cluster = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None,
+                                      mapper=mapper, **kw)
+    pd.testing.assert_frame_equal(serial, on_cluster)
 
 
 def test_invert_cli_bl_and_auto(tmp_path):
