@@ -28,6 +28,10 @@ class Config:
     speed_window_s : 0.101
         Savitzky-Golay window of the differentiated pulse counts (speeds).
     speed_polyorder : 2
+    stamp_window_s : 0.5
+        Moving mean of the stamp residuals of the counter and tacho logs
+        (:func:`trispec.pipeline.sync.regularise_stamps`); 0 uses the stamps as
+        written.
     despike_size : 7
         Median-filter length [samples] used to find single-sample spikes in forces.
     despike_threshold : 6.0
@@ -88,6 +92,7 @@ class Config:
     force_polyorder: int = 3
     speed_window_s: float = 0.101
     speed_polyorder: int = 2
+    stamp_window_s: float = 0.5
     despike_size: int = 7
     despike_threshold: float = 6.0
     max_interp_gap_s: float = 0.1

@@ -12,6 +12,15 @@ Clean-up of the stamps (format part C)
 --------------------------------------
 Rows are sorted by time (stable); of rows with the same stamp the first is kept;
 the number of reversed and duplicated stamps is recorded in ``SyncedRun.notes``.
+The stamps of the counter and tacho logs, whose counts are differentiated into
+speeds, are then regularised (:func:`regularise_stamps`): within each stretch of
+steady sampling a moving mean over ``Config.stamp_window_s`` of their deviation from
+a steady clock replaces the jitter and rounding of each stamp.  A logger that stamps
+to the millisecond (allowed: 1 to 6 fractional digits) puts +-1 ms on a 5 ms
+counter period; differentiated as written that is several per cent of speed noise,
+and through the zero-slip points the Fx zero it shifts COF by 0.1 and more.  The
+force log keeps its stamps: COF is a ratio within one line, and a millisecond of
+force timing moves a point of a 6 s cycle by 0.01 % slip.
 
 Speeds
 ------
@@ -178,6 +187,76 @@ def clean_stamps(table: LogTable, notes: list) -> tuple[np.ndarray, np.ndarray]:
     if n_dup:
         notes.append(f"{name}: {n_dup} duplicated time stamps dropped (first kept)")
     return order[first], ts[first]
+
+
+def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = None,
+                      name: str = "") -> np.ndarray:
+    """Sample times of a log sampled at a steady rate, from jittery or coarse stamps.
+
+    The loggers sample on a steady clock but the stamps carry jitter and may be
+    written to a coarse resolution (the format allows 1 to 6 fractional digits: a
+    200 Hz counter stamped to the millisecond is off by up to 20 % of its period).
+    Differentiating counts over such stamps turns the stamp error into speed noise,
+    and at 80 km/h 0.3 % of train speed is a 0.3 % slip error.  So, within each
+    stretch of steady sampling (split where a step is under half or over 1.5 times
+    the median step: a dropped sample, a gap, a reset), the stamps are replaced by
+    ``t_0 + k P + <r>``: ``P`` the stretch's mean period, ``r = t - (t_0 + k P)``
+    the residual, ``<r>`` its moving mean over ``window_s`` (fewer samples at the
+    stretch's ends).  A slow drift of the logger clock against UTC stays in
+    ``<r>``; jitter and rounding average out.  Stretches shorter than 8 samples
+    keep their stamps.
+
+    Parameters
+    ----------
+    t_ns : ndarray of int64
+        Sorted, unique stamps [ns].
+    window_s : float
+        Length of the moving mean [s]; 0 returns the stamps unchanged.
+
+    Returns
+    -------
+    ndarray of int64
+        The regularised stamps, still sorted and unique.
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    if len(t) < 8 or window_s <= 0:
+        return t
+    d = np.diff(t)
+    period = float(np.median(d))
+    if not period > 0:
+        return t
+    brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
+    starts = np.concatenate([[0], brk])
+    ends = np.concatenate([brk, [len(t)]])
+    seg = np.repeat(np.arange(len(starts)), ends - starts)
+    k = np.arange(len(t)) - starts[seg]                      # index within the stretch
+    n = (ends - starts)[seg]
+    p_seg = (t[ends - 1] - t[starts]) / np.maximum(ends - starts - 1, 1)
+    ideal = t[starts][seg] + np.rint(k * p_seg[seg]).astype(np.int64)
+    r = (t - ideal).astype(np.float64)
+    half = max(int(round(window_s * 1e9 / period / 2)), 1)
+    lo = np.maximum(k - half, 0) + starts[seg]
+    hi = np.minimum(k + half, n - 1) + starts[seg]
+    c = np.concatenate([[0.0], np.cumsum(r)])
+    mean_r = (c[hi + 1] - c[lo]) / (hi - lo + 1)
+    out = ideal + np.rint(mean_r).astype(np.int64)
+    short = (n < 8)
+    out[short] = t[short]
+    # never reorder: where a regularised stamp meets or passes its neighbour (at a
+    # stretch boundary, next to a raw stamp), both keep their stamps as written
+    for _ in range(8):
+        bad = np.flatnonzero(np.diff(out) <= 0)
+        if not bad.size:
+            break
+        out[bad] = t[bad]
+        out[bad + 1] = t[bad + 1]
+    else:
+        return t
+    if notes is not None and name:
+        err = np.abs(out - t)
+        notes.append(f"{name}: stamps regularised over {len(starts)} steady stretch(es), "
+                     f"median change {np.median(err) / 1e3:.0f} us")
+    return out
 
 
 def _gap_mask(grid_ns: np.ndarray, stamps_ns: np.ndarray, max_gap_ns: float) -> np.ndarray:
@@ -352,6 +431,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
     # counters and tacho
     cnt = logs["counters"]
     ic, tc = clean_stamps(cnt, notes)
+    tc = regularise_stamps(tc, cfg.stamp_window_s, notes, "counters.log")
     tw, cw = unwrap_counter(tc, cnt.values["wheel_pulses"][ic], calib.wheel_m_per_pulse,
                             max_v * 1.5, notes, "counters.log wheel_pulses")
     v_wheel = counter_speed(grid, tw, cw, calib.wheel_m_per_pulse, cfg)
@@ -362,6 +442,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
 
     tacho = logs["tacho"]
     it, tt = clean_stamps(tacho, notes)
+    tt = regularise_stamps(tt, cfg.stamp_window_s, notes, "tacho.log")
     ttr, ctr = unwrap_counter(tt, tacho.values["train_pulses"][it], calib.train_m_per_pulse,
                               max_v, notes, "tacho.log train_pulses")
     v_train = counter_speed(grid, ttr, ctr, calib.train_m_per_pulse, cfg)

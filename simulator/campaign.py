@@ -209,7 +209,11 @@ def simulate_campaign(out_dir, config: SimConfig) -> SimResult:
         for ri in range(night.runs):
             real = config.realities_for(night, ri)
             duration = config.duration_for(night, ri)
-            us0 = int(t_start.timestamp()) * 1_000_000 + int(nrng.integers(0, 1000)) * 1000
+            # a millisecond logger's clock is not in phase with the sampling: then
+            # the run starts on a half millisecond (visible without jitter too)
+            us0 = (int(t_start.timestamp()) * 1_000_000
+                   + int(nrng.integers(0, 1000)) * 1000
+                   + (500 if real.millisecond_stamps else 0))
             run_name = _dt.datetime.fromtimestamp(us0 // 1_000_000, _dt.timezone.utc).strftime(
                 "%H%M%S"
             )

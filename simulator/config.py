@@ -53,6 +53,12 @@ class Realities:
     runs >= ~90 s; a slow order to 15 km/h with the wheel down (too_slow) in runs >= 240 s."""
     time_jitter: bool = True
     """+-(50..200) us jitter on the stamps of every log."""
+    millisecond_stamps: bool = False
+    """counters.log and tacho.log stamped to the millisecond by a logger that reads
+    its clock up to 1 ms after the sample (the stamp is floor((t + U(0, 1 ms)) / 1 ms),
+    within the format's 1 to 6 fractional digits): +-1 ms of stamp error on the
+    logs the speeds are differentiated from.  Off by default (not in ``Realities()``):
+    the thesis recorder resolves the microsecond; on in ``Realities.all()``."""
     duplicated_stamps: bool = True
     """Repeated lines and pairs of lines with the same stamp but different values."""
     dropped_samples: bool = True

@@ -349,6 +349,10 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
             order = np.sort(np.concatenate([np.arange(len(sel)), exact]))
             sel, us = sel[order], us[order]
             ap.add("duplicated_stamps")
+        if R.millisecond_stamps and name in ("counters.log", "tacho.log"):
+            late = lr.integers(0, 1000, len(us))
+            us = ((us + late) // 1000) * 1000
+            ap.add("millisecond_stamps")
         return sel, us
 
     # which logs get which line-format reality

@@ -3,7 +3,8 @@
 The station coordinates are WGS84 degrees, good to a few hundred metres (checked
 against the Wikipedia coordinates of Rotterdam Centraal 51.9244 N 4.4694 E, Vlissingen
 51.4442 N 3.5958 E, Vlissingen Souburg, Arnhem Centraal 51.9847 N 5.9008 E and
-Hoek van Holland Strand/Haven), and are converted to RD (EPSG:28992) with pyproj; between stations the track is taken straight, densified to 10 m.
+Hoek van Holland Strand/Haven), and are converted to RD (EPSG:28992) with pyproj;
+between stations the track is taken straight, densified to 10 m.
 The simulated train is placed on the polyline by its odometer distance.  A run longer
 than the line reflects at the ends (the train shuttles back): a simplification for
 benchmark runs of an hour on a 30 km line.

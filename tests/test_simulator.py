@@ -128,6 +128,14 @@ def detect(run: Path, truth_cycles: pd.DataFrame, video: bool) -> set[str]:
     """Which part-C realities are visible in one run's files (independent of the simulator)."""
     found = set()
     frames = {}
+
+    def on_the_millisecond(name):
+        us = table(run / name)["us"].to_numpy()
+        return len(us) > 0 and bool((us % 1000 == 0).all())
+
+    # a clean recording may start on the millisecond: only a log on the millisecond
+    # beside a force log that is not shows a coarser clock
+    fine_forces = not on_the_millisecond("adcs.log")
     for name in LOGS:
         header, lines, raw = read_lines(run / name)
         if header is None:
@@ -143,13 +151,19 @@ def detect(run: Path, truth_cycles: pd.DataFrame, video: bool) -> set[str]:
         if (df["utc"].str.extract(r"\.(\d+)Z")[0].str.len() != 6).any():
             found.add("varied_fraction_digits")
         us = df["us"].to_numpy()
+        coarse = fine_forces and len(us) > 0 and bool((us % 1000 == 0).all())
+        if coarse:
+            # the stamp error of a millisecond clock hides jitter, duplicates and drops
+            found.add("millisecond_stamps")
         period = 1_000_000 // LOGS[name][1]
         resid = (us - us[0]) % period
         resid = np.minimum(resid, period - resid)
-        if np.percentile(resid, 90) > 5:
+        if not coarse and np.percentile(resid, 90) > 5:
             found.add("time_jitter")
         d = np.diff(us) / period
         if name in SIGNAL:
+            if coarse:
+                continue
             if (d < 0.5).any():
                 found.add("duplicated_stamps")
             if ((d > 1.5) & (d < 2.5)).any():

@@ -75,3 +75,32 @@ def test_gps_gap_on_a_curve_is_bridged_close_to_the_arc():
     err = np.hypot(px - (100000 + R * np.sin(d / R)), py - (450000 + R * (1 - np.cos(d / R))))
     assert (src == 3).all()
     assert err.max() < 3.0, err.max()
+
+
+def test_regularise_stamps_recovers_the_sample_instants():
+    """200 Hz samples stamped to the millisecond up to 1 ms late, with drops and a gap."""
+    from trispec.pipeline.sync import regularise_stamps
+
+    rng = np.random.default_rng(4)
+    true = 1_224_025_095_000_500_000 + np.arange(20_000) * 5_000_000          # ns
+    keep = np.ones(true.size, bool)
+    keep[rng.integers(10, true.size - 10, 30)] = False                       # drops
+    keep[8_000:8_040] = False                                                 # a 0.2 s gap
+    true = true[keep]
+    stamps = (true + rng.integers(0, 1_000_000, true.size)) // 1_000_000 * 1_000_000
+    # a sample stamped (nearly) with its predecessor's time: 1 ms after its stamp,
+    # which is early: the regularised predecessor meets it
+    stamps[5_000] = (true[5_000] // 1_000_000 - 1) * 1_000_000
+    stamps[5_001] = stamps[5_000] + 1_000_000
+    raw_err = np.abs(stamps - true)
+    out = regularise_stamps(stamps, 0.5)
+    err = np.abs(out - true)
+    assert np.all(np.diff(out) > 0) and out.dtype == np.int64
+    assert np.median(raw_err) > 400_000                        # 0.5 ms as written
+    # the mean of ~100 errors of +-0.5 ms: about 0.05 ms
+    assert np.median(err) < 50_000 and np.percentile(err, 99) < 200_000
+    # untouched: clean stamps stay (within a ns), a window of 0, tiny logs
+    clean = true[:500]
+    assert np.max(np.abs(regularise_stamps(clean, 0.5) - clean)) <= 1
+    assert np.array_equal(regularise_stamps(stamps, 0.0), stamps)
+    assert np.array_equal(regularise_stamps(stamps[:5], 0.5), stamps[:5])
