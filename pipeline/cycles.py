@@ -30,7 +30,10 @@ Checks (reason codes of ``trispec.pipeline.reasons``)
 incomplete, data_gap, wheel_lifted (Fz below ``wheel_down_fraction`` of the loaded
 level anywhere in the cycle), too_slow, speed_unreliable, force_saturated,
 slip_too_small, not_monotonic (half durations differ from the run's median half by
-more than ``half_duration_tolerance``).  ``cof_half_slip`` is computed for every cycle
+more than ``half_duration_tolerance``; a half crosses to the other sign by more than
+a fifth of its amplitude; or the cycle overlaps its neighbour by more than 50 ms:
+each a misplaced zero-slip point, which would shift the curve along slip and its Fx
+zero).  ``cof_half_slip`` is computed for every cycle
 that has a traction half, valid or not, so rejected curves can still be inspected.
 """
 
@@ -375,6 +378,15 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
             tol = cfg.half_duration_tolerance * median_half
             if abs(d1 - median_half) > tol or abs(d2 - median_half) > tol:
                 reasons.append("not_monotonic")
+        # each half stays on its side of zero (beyond a fifth of its amplitude the
+        # other sign is another step of the programme: a misplaced flank zero)
+        if np.isfinite(slip_max) and n_tr > 0 and np.nanmin(slip_all[:n_tr]) < -0.2 * slip_max:
+            reasons.append("not_monotonic")
+        brake = slip_all[n_tr:]
+        if brake.size and np.isfinite(brake).any():
+            b_min = float(np.nanmin(brake))
+            if b_min < 0 and np.nanmax(brake) > -0.2 * b_min:
+                reasons.append("not_monotonic")
         cof_half = np.nan
         if n_tr > 0 and np.isfinite(slip_max):
             pk = int(np.nanargmax(slip_all[:n_tr]))
@@ -390,6 +402,27 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
         row = _row(run, cfg, seq, lo, hi, start, stop, slip_max, cof_half, reasons,
                    fx_zero, median_half)
         cycles.append(Cycle(seq, start, middle, stop, reasons, slip_all, cof_all, n_tr, row))
+    # a cycle starts after the one before it has ended: where two overlap (by more
+    # than 50 ms) one of their zero-slip points is misplaced, and which one the data
+    # do not say, so both are not_monotonic
+    def end(c):
+        if np.isfinite(c.stop):
+            return c.stop
+        return c.start + len(c.slip_pct) - 1 if np.isfinite(c.start) else np.nan
+
+    def flag(c):
+        if "not_monotonic" not in c.reasons:
+            c.reasons[:] = [r for r in REASON_ORDER if r in c.reasons or r == "not_monotonic"]
+            c.row["valid"] = False
+            c.row["reject_reason"] = ";".join(c.reasons)
+
+    for k, b in enumerate(cycles):          # the three cycles before each (a 6 s cycle
+        if not np.isfinite(b.start):        # cannot reach further back)
+            continue
+        for a in cycles[max(0, k - 3):k]:
+            if b.start < end(a) - 0.05 * fs:
+                flag(a)
+                flag(b)
     return cycles
 
 

@@ -17,7 +17,9 @@ REASONS: dict[str, str] = {
     "speed_unreliable": "train speed from the tacho disagrees with the cor sensor",
     "force_saturated": "a force channel reached the charge-amplifier output limit",
     "slip_too_small": "the traction half did not reach the minimum slip amplitude",
-    "not_monotonic": "slip does not rise then fall as the four-step programme demands",
+    "not_monotonic": "slip does not rise then fall as the four-step programme demands "
+                     "(a half of the wrong length, a half crossing to the other sign, or a "
+                     "cycle starting before the previous one ended)",
     "fit_failed": "the Eq. 5.2 fit did not converge or fits the curve poorly",
 }
 

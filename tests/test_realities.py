@@ -8,6 +8,8 @@ never an invalid cycle marked valid.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 from click.testing import CliRunner
@@ -100,3 +102,40 @@ def test_too_slow_cycles_are_rejected(tmp_path):
     assert slow["matched"].all()
     assert slow["reject_reason_det"].str.contains("too_slow").all()
     assert metrics(m)["false_valid"] == 0
+
+
+def test_counters_at_half_the_nominal_rate_never_give_a_wrong_valid_curve(tmp_path):
+    """sample_data with counters.log thinned to 100 Hz (rates are nominal).
+
+    In the run with every reality, a counter disturbance is then large enough to
+    split a traction flank and misplace a cycle's start by 0.9 s into the cycle
+    before; that cycle must not come out valid with a COF shifted along slip.
+    Every valid curve starts where a recorded cycle starts and has its COF.
+    """
+    import shutil
+
+    import numpy as np
+
+    from truth_compare import load_truth, utc_ns
+
+    repo = Path(__file__).resolve().parents[1]
+    camp = tmp_path / "campaign"
+    shutil.copytree(repo / "sample_data" / "campaign", camp)
+    for log in camp.glob("*/*/counters.log"):
+        lines = log.read_bytes().splitlines(keepends=True)
+        head = lines[:1] if lines[0].startswith(b"# ") else []
+        log.write_bytes(b"".join(head + lines[len(head):][::2]))
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), "-q",
+                                   "--skip", "pictures,clips,mcap,report,rheology"])
+    assert res.exit_code == 0, res.output
+    det = read_classifier(out / "classifier.csv")
+    truth = load_truth(repo / "sample_data" / "truth")
+    valid = det[det["valid"].astype(bool)]
+    assert len(valid) >= 8
+    for _, row in valid.iterrows():
+        t = truth[(truth["night"] == row["night"]) & (truth["run"] == row["run"])]
+        d = np.abs(t["start_ns"].to_numpy() - utc_ns(pd.Series([row["start_utc"]]))[0])
+        k = int(np.argmin(d))
+        assert d[k] < 0.1e9, row["curve_id"]
+        assert abs(row["cof_half_slip"] - t["cof_half_slip"].iloc[k]) < 0.01, row["curve_id"]
