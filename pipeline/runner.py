@@ -14,6 +14,7 @@ import dataclasses
 import json
 import os
 import traceback
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -457,8 +458,15 @@ def _rheology(out_dir: Path, classifier, campaign: Campaign, stage_progress,
     except CalibrationError:
         calib = None
     if len(classifier) and "valid" in classifier:
-        with _mapper(workers, scheduler) as mapper:
-            rheology_stage(out_dir, classifier, None, calib, mapper=mapper)
+        try:
+            with _mapper(workers, scheduler) as mapper:
+                rheology_stage(out_dir, classifier, None, calib, mapper=mapper)
+        except Exception as exc:  # a lost worker or cluster: do the fits here instead
+            if workers <= 1 and not scheduler:
+                raise
+            warnings.warn(f"rheology: parallel fits failed ({exc!r}); fitting serially",
+                          stacklevel=2)
+            rheology_stage(out_dir, classifier, None, calib)
     hook("rheology", 1, 1)
 
 

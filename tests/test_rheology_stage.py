@@ -251,3 +251,35 @@ def test_simulated_campaign_gives_its_rheology_back(tmp_path):
     assert cl["eyring_stress_pa"] == pytest.approx(LOW_LAYER["eyring_stress"], rel=0.10)
     assert cl["pressure_viscosity_index"] == pytest.approx(0.46, rel=0.05)
     assert cl["eyring_stress_pa_status"] == "fitted"
+
+
+def test_a_failing_worker_pool_falls_back_to_serial_fits(tmp_path, monkeypatch):
+    """With --workers N and a broken pool, rheology.csv still comes, fitted here."""
+    import contextlib
+    import types
+    from pathlib import Path
+
+    from trispec.pipeline import runner
+
+    df, curves, fits = _campaign()
+    for cid, (sp, f) in curves.items():
+        night, run, seq = cid.split("/")
+        write_curve_tsv(tmp_path / night / run / "curves" / f"{seq}.tsv", sp, f)
+    fits.to_csv(tmp_path / "representative_fits.csv", index=False)
+
+    @contextlib.contextmanager
+    def broken(workers, scheduler):
+        def mapper(func, tasks):
+            raise RuntimeError("A process in the process pool was terminated abruptly")
+        yield mapper
+
+    monkeypatch.setattr(runner, "_mapper", broken)
+    campaign = types.SimpleNamespace(
+        calibration=Path(__file__).resolve().parents[1] / "sample_data" / "campaign"
+        / "calibration.toml")
+    with pytest.warns(UserWarning, match="fitting serially"):
+        runner._rheology(tmp_path, df, campaign, None, workers=2)
+    back = pd.read_csv(tmp_path / "rheology.csv")
+    assert (back["kind"] == "curve").sum() == 5 and (back["kind"] == "class").sum() == 1
+    low = back[(back["kind"] == "curve") & (back["model"] != "none")]
+    np.testing.assert_allclose(low["eyring_stress_pa"], 12e6, rtol=0.10)
