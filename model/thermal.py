@@ -689,6 +689,7 @@ def thermal_eyring_friction(
     body_2=None,
     isothermal=False,
     xtol=1e-6,
+    shear_modulus=np.inf,
 ):
     """EHL friction with frictional heating: the second half of the App. D scheme.
 
@@ -729,6 +730,9 @@ def thermal_eyring_friction(
         Skip the heating (``T_f = T_i``), for comparison.
     xtol : float
         Temperature tolerance [K].
+    shear_modulus : array_like, default inf
+        ``G'`` of a Maxwell-Eyring layer [Pa]; ``inf`` (per element) is the Eyring
+        layer of Eq. 3.25.
 
     Returns
     -------
@@ -737,7 +741,13 @@ def thermal_eyring_friction(
     Notes
     -----
     Eq. 3.22-3.25 (Eyring with ``arcsinh``, as Eq. 3.23), 3.34-3.37, 3.51 (the surface
-    velocities ``v_1,2 = v+ (2 +- S)/4``), App. C and App. D.
+    velocities ``v_1,2 = v+ (2 +- S)/4``), App. C and App. D.  A finite ``G'``: Eq.
+    6.2, 6.14, 6.17 (App. H analytic field,
+    :func:`trispec.model.viscoelastic.viscoelastic_friction_force`) with the Roelands
+    viscosity of Eq. 3.37 at the contact temperature, the force scaled by
+    ``A_H / (pi a b)``, and the same App. D coupling.  Section 7.2.2 asks for this
+    combination (viscoelastic layer + Bos-Moes heating) as further research; here it
+    is the plain composition of the two models.
     """
     s = np.asarray(slip, dtype=float)
     vp = np.asarray(sum_velocity, dtype=float)
@@ -761,8 +771,24 @@ def thermal_eyring_friction(
             temperature_viscosity_index,
         )
 
+    g = np.asarray(shear_modulus, dtype=float)
+    maxwell = ~np.isinf(g)
+    if maxwell.any():
+        from trispec.model.viscoelastic import viscoelastic_friction_force
+
+        g_finite = np.where(maxwell, g, 1e9)          # no inf into the App. H field
+        scale = area / (np.pi * np.asarray(semi_axis_x, dtype=float)
+                        * np.asarray(semi_axis_y, dtype=float))
+
     def friction(temp):
-        return area * eyring_shear_stress(gd, viscosity(temp), eyring_stress)
+        eta = viscosity(temp)
+        f = area * eyring_shear_stress(gd, eta, eyring_stress)
+        if maxwell.any():
+            fm = scale * viscoelastic_friction_force(gd, eta, eyring_stress, g_finite, vp,
+                                                     semi_axis_x, semi_axis_y, law="eyring",
+                                                     method="analytic")
+            f = np.where(maxwell, fm, f)
+        return f
 
     ti = np.asarray(inlet_temperature, dtype=float)
     c = heating_coefficient(v1, v2, semi_axis_x, semi_axis_y, source, measure, body_1, body_2)

@@ -99,15 +99,13 @@ from trispec.model.mixed import (
     sum_velocity_from_train,
 )
 from trispec.model.thermal import (
-    heating_coefficient,
-    solve_thermal_fixed_point,
     temperature_viscosity_coefficient,
     thermal_eyring_friction,
     thermal_film_reduction,
     thermal_load_parameter,
     thermal_reduction_factor,
 )
-from trispec.model.viscoelastic import shear_modulus_from_slope_pct, viscoelastic_friction_force
+from trispec.model.viscoelastic import shear_modulus_from_slope_pct
 
 MODELS = ("bl", "eyring", "maxwell")
 """Rheological models of a layer."""
@@ -500,82 +498,26 @@ def ehl_friction_force(
 
     Notes
     -----
-    Eyring: :func:`trispec.model.thermal.thermal_eyring_friction` (Eq. 3.22-3.25,
-    3.34-3.37).  Maxwell-Eyring: Eq. 6.2, 6.14, 6.17 (App. H analytic field,
-    :func:`trispec.model.viscoelastic.viscoelastic_friction_force`) with the Roelands
-    viscosity of Eq. 3.37 at the contact temperature, the force scaled by
-    ``A_H / (pi a b)`` as ``model.viscoelastic.maxwell_ehl_friction`` does, and the
-    same App. D coupling ``T = T_i + c F(T)``.  Section 7.2.2 asks for this
-    combination (viscoelastic layer + Bos-Moes heating) as further research; here it
-    is the plain composition of the two models.
+    :func:`trispec.model.thermal.thermal_eyring_friction` with its ``shear_modulus``
+    (Eq. 3.22-3.25, 3.34-3.37; a finite ``G'``: Eq. 6.2, 6.14, 6.17 with the same
+    App. D coupling).
     """
-    g = np.asarray(shear_modulus, dtype=float)
-    if np.any(np.isinf(g)):
-        eyr = thermal_eyring_friction(
-            slip,
-            sum_velocity,
-            film_thickness,
-            hydrodynamic_pressure,
-            hydrodynamic_area,
-            semi_axis_x,
-            semi_axis_y,
-            eyring_stress,
-            viscosity_inlet,
-            inlet_temperature,
-            pressure_viscosity_index,
-            temperature_viscosity_index,
-            isothermal=not heating,
-        ).friction_force
-        if np.all(np.isinf(g)):
-            return eyr
-        mx = ehl_friction_force(
-            slip,
-            sum_velocity,
-            film_thickness,
-            hydrodynamic_pressure,
-            hydrodynamic_area,
-            semi_axis_x,
-            semi_axis_y,
-            eyring_stress,
-            viscosity_inlet,
-            inlet_temperature,
-            pressure_viscosity_index,
-            temperature_viscosity_index,
-            np.where(np.isinf(g), 1e9, g),
-            heating,
-        )
-        return np.where(np.isinf(g), eyr, mx)
-    s = np.asarray(slip, dtype=float)
-    vp = np.asarray(sum_velocity, dtype=float)
-    v1 = vp * (2.0 + s) / 4.0
-    v2 = vp * (2.0 - s) / 4.0
-    gd = np.abs(v1 - v2) / np.asarray(film_thickness, dtype=float)
-    scale = np.asarray(hydrodynamic_area, dtype=float) / (
-        np.pi * np.asarray(semi_axis_x, dtype=float) * np.asarray(semi_axis_y, dtype=float)
-    )
-
-    def friction(temp):
-        eta = roelands_viscosity_thermal(
-            hydrodynamic_pressure,
-            temp,
-            viscosity_inlet,
-            inlet_temperature,
-            pressure_viscosity_index,
-            temperature_viscosity_index,
-        )
-        return scale * viscoelastic_friction_force(
-            gd, eta, eyring_stress, g, vp, semi_axis_x, semi_axis_y, law="eyring", method="analytic"
-        )
-
-    ti = np.broadcast_to(np.asarray(inlet_temperature, dtype=float), np.shape(gd))
-    if not heating:
-        return friction(ti)
-    c = heating_coefficient(v1, v2, semi_axis_x, semi_axis_y)
-    shape = np.broadcast_shapes(np.shape(c), np.shape(gd))
-    _, f = solve_thermal_fixed_point(
-        friction, np.broadcast_to(c, shape), np.broadcast_to(ti, shape)
-    )
-    return np.broadcast_to(f, shape)
+    return thermal_eyring_friction(
+        slip,
+        sum_velocity,
+        film_thickness,
+        hydrodynamic_pressure,
+        hydrodynamic_area,
+        semi_axis_x,
+        semi_axis_y,
+        eyring_stress,
+        viscosity_inlet,
+        inlet_temperature,
+        pressure_viscosity_index,
+        temperature_viscosity_index,
+        isothermal=not heating,
+        shear_modulus=shear_modulus,
+    ).friction_force
 
 
 def ehl_cof(
