@@ -191,7 +191,8 @@ def record_of(res) -> dict:
     return _clean({"night": res.night, "run": res.run, "status": res.status,
                    "error": res.error, "rows": res.rows, "log_issues": res.log_issues,
                    "notes": [n for n in res.notes if "\n" not in n],
-                   "metadata": res.metadata, "gps": track})
+                   "metadata": res.metadata, "gps": track,
+                   "time_base": res.time_base, "warnings": res.warnings})
 
 
 def write_record(out_dir: Path, res) -> None:
@@ -222,6 +223,8 @@ def load_record(out_dir: Path, night: str, run: str):
         res.signals = {"gps": {k: np.asarray([np.nan if x is None else x for x in v])
                                for k, v in doc["gps"].items()}}
         res.signals["gps"]["utc_ns"] = res.signals["gps"]["utc_ns"].astype(np.int64)
+    res.time_base = doc.get("time_base") or {}
+    res.warnings = list(doc.get("warnings") or [])
     res.cached = True
     return res
 

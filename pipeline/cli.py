@@ -78,6 +78,9 @@ def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips
             click.echo(f"FAILED {res.run_id}: {res.error}", err=True)
         elif not quiet:
             click.echo(f"{state} {res.run_id}: {len(res.rows)} cycles, {n_valid} valid")
+        # a run that looks wrong says so, quiet or not (see trispec.pipeline.diagnose)
+        for w in getattr(res, "warnings", []) or []:
+            click.echo(f"WARNING {res.run_id}: {w}", err=True)
 
     try:
         result = run_campaign(campaign, out_dir, cfg, nights=nights, workers=workers,

@@ -28,10 +28,13 @@ class Config:
     speed_window_s : 0.101
         Savitzky-Golay window of the differentiated pulse counts (speeds).
     speed_polyorder : 2
-    stamp_window_s : 0.5
-        Moving mean of the stamp residuals of the counter and tacho logs
-        (:func:`trispec.pipeline.sync.regularise_stamps`); 0 uses the stamps as
-        written.
+    stamp_window_s : 'auto'
+        Time base of the counter and tacho logs.  ``'auto'`` decides per log and per
+        steady stretch from the data whether the stamps are used as written (exact
+        stamps of irregular samples) or regularised over 0.5 s (a steady clock stamped
+        late or coarsely), see :func:`trispec.pipeline.sync.decide_time_base`.  A number
+        overrides: the moving-mean window of
+        :func:`trispec.pipeline.sync.regularise_stamps` [s], 0 for the stamps as written.
     despike_size : 7
         Median-filter length [samples] used to find single-sample spikes in forces.
     despike_threshold : 6.0
@@ -92,7 +95,7 @@ class Config:
     force_polyorder: int = 3
     speed_window_s: float = 0.101
     speed_polyorder: int = 2
-    stamp_window_s: float = 0.5
+    stamp_window_s: float | str = "auto"
     despike_size: int = 7
     despike_threshold: float = 6.0
     max_interp_gap_s: float = 0.1
@@ -113,6 +116,14 @@ class Config:
     gps_bridge_max_m: float = 3000.0
     gps_smooth_s: float = 1.0
     max_bad_line_fraction: float = 0.05
+
+    def __post_init__(self):
+        w = self.stamp_window_s
+        ok = w == "auto" or (isinstance(w, (int, float)) and not isinstance(w, bool)
+                             and w >= 0 and w == w)
+        if not ok:
+            raise ValueError(f"Invalid stamp_window_s {w!r}. Allowed values are 'auto' or a "
+                             "number of seconds >= 0 (0: the stamps as written).")
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Config":

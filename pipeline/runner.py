@@ -26,6 +26,7 @@ from ..ingest.campaign import Campaign, RunSpec, discover_campaign
 from ..ingest.readers import LogError, MissingLogError, read_log
 from .config import Config
 from .cycles import cut_cycles
+from .diagnose import run_warnings
 from .sync import synchronise
 
 #: Logs a run cannot do without.
@@ -69,6 +70,12 @@ class RunResult:
         Clean-up steps taken (sync notes).
     metadata : dict
         ``calibration`` (merged, as a dict) and ``run_toml`` (operator settings).
+    time_base : dict of str to dict
+        Per counter log, how its sample times were decided and the evidence
+        (:class:`trispec.pipeline.sync.TimeBase` as a dict).
+    warnings : list of str
+        What looks wrong in the run (:func:`trispec.pipeline.diagnose.run_warnings`):
+        stamps unlike a known recorder, one reason rejecting an unusual share of cycles.
     signals : dict
         The synchronised signals decimated to ``Config.signals_hz`` for exports:
         ``utc_ns``, ``v_train_ms``, ``v_wheel_ms``, ``v_cor_ms``, ``slip_pct``,
@@ -87,6 +94,8 @@ class RunResult:
     notes: list = dataclasses.field(default_factory=list)
     metadata: dict = dataclasses.field(default_factory=dict)
     signals: dict = dataclasses.field(default_factory=dict)
+    time_base: dict = dataclasses.field(default_factory=dict)
+    warnings: list = dataclasses.field(default_factory=list)
 
     @property
     def run_id(self) -> str:
@@ -170,6 +179,8 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.signals = export_signals(synced, logs.get("gps"), cfg)
         del logs
         _fit(cycles, cfg)
+        res.time_base = {k: tb.as_dict() for k, tb in synced.time_base.items()}
+        res.warnings = run_warnings([c.row for c in cycles], synced.time_base)
         step = max(1, int(cfg.tsv_decimation))
         for c in cycles:
             row = dict(c.row)
@@ -478,7 +489,8 @@ def provenance(result: CampaignResult) -> dict:
         "campaign": result.campaign.root.name,
         "config": result.config.as_dict(),
         "runs": [{"run_id": r.run_id, "status": r.status, "error": r.error,
-                  "log_issues": r.log_issues,
+                  "log_issues": r.log_issues, "warnings": r.warnings,
+                  "time_base": r.time_base,
                   "calibration": r.metadata.get("calibration")} for r in result.runs],
     }
 

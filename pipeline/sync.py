@@ -66,6 +66,9 @@ from .config import Config
 
 _WRAP = 1 << 32
 
+#: Window of the regularised candidate when ``Config.stamp_window_s`` is ``'auto'`` [s].
+_AUTO_WINDOW_S = 0.5
+
 #: Position source codes of ``SyncedRun.position_source``.
 POSITION_SOURCES = {0: "none", 1: "gps", 2: "dgps", 3: "odometer"}
 
@@ -138,6 +141,9 @@ class SyncedRun:
     fx_up_zero_index, fx_up_zero_n : ndarray
         Grid positions (centres) of the wheel-up stretches and the mean Fx there [N]:
         zero references of Fx besides the zero-slip points.
+    time_base : dict of str to TimeBase
+        How the sample times of ``counters.log`` and ``tacho.log`` were decided
+        (:func:`decide_time_base`), with the evidence.
     """
 
     spec: RunSpec
@@ -161,6 +167,7 @@ class SyncedRun:
     fx_up_zero_n: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     fx_zero_n: np.ndarray | None = None
     wheel_down: np.ndarray | None = None
+    time_base: dict = dataclasses.field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.fx_n)
@@ -221,13 +228,10 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     t = np.asarray(t_ns, dtype=np.int64)
     if len(t) < 8 or window_s <= 0:
         return t
-    d = np.diff(t)
-    period = float(np.median(d))
+    period = float(np.median(np.diff(t)))
     if not period > 0:
         return t
-    brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
-    starts = np.concatenate([[0], brk])
-    ends = np.concatenate([brk, [len(t)]])
+    starts, ends = _steady_stretches(t, period)
     seg = np.repeat(np.arange(len(starts)), ends - starts)
     k = np.arange(len(t)) - starts[seg]                      # index within the stretch
     n = (ends - starts)[seg]
@@ -244,19 +248,327 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     out[short] = t[short]
     # never reorder: where a regularised stamp meets or passes its neighbour (at a
     # stretch boundary, next to a raw stamp), both keep their stamps as written
-    for _ in range(8):
-        bad = np.flatnonzero(np.diff(out) <= 0)
-        if not bad.size:
-            break
-        out[bad] = t[bad]
-        out[bad + 1] = t[bad + 1]
-    else:
-        return t
+    out = _keep_order(out, t)
     if notes is not None and name:
         err = np.abs(out - t)
         notes.append(f"{name}: stamps regularised over {len(starts)} steady stretch(es), "
                      f"median change {np.median(err) / 1e3:.0f} us")
     return out
+
+
+#: Stamp resolutions recognised, coarse to fine [ns] (the format: 1 to 6 fraction digits).
+_RESOLUTIONS_NS = (1_000_000_000, 100_000_000, 10_000_000, 1_000_000, 100_000, 10_000, 1_000)
+
+#: A stretch or log is regularised when its timing residual with regularised stamps is
+#: below this fraction of the residual with the stamps as written.
+_REGULARISE_GAIN = 0.7
+
+#: Fewest usable samples behind a decision of its own (a stretch with fewer takes the
+#: log's decision; a log with fewer keeps its stamps).
+_MIN_EVIDENCE = 50
+
+#: Fewest pulses between neighbouring samples for a sample to count as evidence (below,
+#: the quantisation of the count, +-1 pulse, hides timing errors).
+_MIN_PULSES = 20.0
+
+
+@dataclasses.dataclass
+class TimeBase:
+    """How the sample times of one log were decided, with the evidence.
+
+    Attributes
+    ----------
+    log : str
+        File name, e.g. ``counters.log``.
+    method : {'as_written', 'regularised', 'mixed'}
+        The stamps used as written, replaced by a steady clock
+        (:func:`regularise_stamps`) in every steady stretch, or in some of them.
+    decided_by : {'data', 'override', 'no_evidence', 'not_differentiated'}
+        How the method was chosen: from the timing residuals, from a numeric
+        ``Config.stamp_window_s``, kept as written for want of evidence (train standing,
+        too few samples), or as written by design (logs not differentiated).
+    resolution_us : float
+        Coarsest of 1 s ... 1 us that divides every stamp [us] (1000: millisecond stamps).
+    median_interval_ms : float
+        Median step between stamps [ms].
+    jitter_us : float
+        Robust standard deviation (1.4826 MAD) of the steps about their median [us].
+    residual_raw_us, residual_regularised_us : float
+        Robust size (1.4826 x median absolute) of the timing residual of the pulse count
+        under each time base [us]: how far each count lies, in time, from the line
+        through its two neighbours.  Quantisation floor a few us at speed; NaN without
+        evidence.
+    stretches : int
+        Steady stretches of the log; ``stretches_regularised`` of them regularised.
+    n_evidence : int
+        Samples that carried evidence (moving fast enough).
+    """
+
+    log: str
+    method: str
+    decided_by: str
+    resolution_us: float
+    median_interval_ms: float
+    jitter_us: float
+    residual_raw_us: float = np.nan
+    residual_regularised_us: float = np.nan
+    stretches: int = 0
+    stretches_regularised: int = 0
+    n_evidence: int = 0
+
+    def as_dict(self) -> dict:
+        """Plain dictionary (JSON-ready, rounded)."""
+        d = dataclasses.asdict(self)
+        for k, v in d.items():
+            if isinstance(v, float):
+                d[k] = None if not np.isfinite(v) else round(v, 3)
+        return d
+
+    @property
+    def residual_used_us(self) -> float:
+        """Timing residual under the time base chosen [us] (the smaller one if mixed)."""
+        if self.method == "as_written":
+            return self.residual_raw_us
+        if self.method == "regularised":
+            return self.residual_regularised_us
+        return float(np.fmin(self.residual_raw_us, self.residual_regularised_us))
+
+    def warnings(self) -> list:
+        """What about these stamps is unlike any recorder we know (empty if nothing).
+
+        Stamps coarser than half the sampling step (samples share stamps), steps that
+        scatter by more than a quarter of the step, or counts that stay off their
+        stamps by more than a tenth of a step under the time base chosen (speeds and
+        slip then carry that error).
+        """
+        out = []
+        step_us = self.median_interval_ms * 1e3
+        if not np.isfinite(step_us) or step_us <= 0:
+            return out
+        if self.resolution_us > 0.5 * step_us:
+            out.append(f"{self.log}: stamps resolve only {self.resolution_us / 1e3:g} ms, "
+                       f"coarser than half the {self.median_interval_ms:.3f} ms sampling step "
+                       "(samples share stamps): check the logger of " + self.log)
+        if self.jitter_us > 0.25 * step_us:
+            out.append(f"{self.log}: sampling steps scatter by {self.jitter_us:.0f} us about "
+                       f"the median {self.median_interval_ms:.3f} ms, unlike a steady logger: "
+                       "check the stamps of " + self.log)
+        r = self.residual_used_us
+        if np.isfinite(r) and r > 0.1 * step_us:
+            out.append(f"{self.log}: pulse counts stay {r:.0f} us off their stamps under "
+                       f"both time bases (step {self.median_interval_ms:.3f} ms): speeds and "
+                       "slip carry that error; check the stamps of " + self.log)
+        return out
+
+    def summary(self) -> str:
+        """One line for ``runs.csv``."""
+        def us(x):
+            return "-" if not np.isfinite(x) else f"{x:.0f} us"
+        parts = [f"{self.log}: {self.method.replace('_', ' ')}"]
+        if self.method == "mixed":
+            parts[0] += f" ({self.stretches_regularised}/{self.stretches} stretches regularised)"
+        parts.append(f"resolution {self.resolution_us:g} us, median step "
+                     f"{self.median_interval_ms:.3f} ms, jitter {us(self.jitter_us)}")
+        if self.decided_by == "data":
+            parts.append(f"count residual {us(self.residual_raw_us)} as written, "
+                         f"{us(self.residual_regularised_us)} regularised")
+        else:
+            parts.append(self.decided_by.replace("_", " "))
+        return ", ".join(parts)
+
+
+def stamp_resolution_ns(t_ns: np.ndarray) -> int:
+    """Coarsest of 1 s, 100 ms, ... 1 us that divides every stamp [ns]."""
+    t = np.asarray(t_ns, dtype=np.int64)
+    for r in _RESOLUTIONS_NS:
+        if len(t) and not np.any(t % r):
+            return r
+    return 1
+
+
+def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end (exclusive) indices of the stretches of steady sampling.
+
+    A stretch breaks where a step is under half or over 1.5 times ``period`` (a dropped
+    sample, a gap, a reset of the logger).
+    """
+    d = np.diff(t)
+    brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
+    return np.concatenate([[0], brk]), np.concatenate([brk, [len(t)]])
+
+
+def count_timing_residual(t_ns: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Timing residual of a cumulative count under a time base [s], per sample.
+
+    For every inner sample, how far in time its count lies from the straight line
+    through the counts of its two neighbours: ``(c_i - c_line(t_i)) / rate``.  A count
+    taken at the time its stamp says lies on that line up to the curvature of the
+    speed (micro-seconds at 2 m/s^2 over 5 ms) and the quantisation of the count
+    (half a pulse); a stamp off by ``d`` moves it by about ``d``.  NaN where the
+    neighbours are fewer than ``_MIN_PULSES`` apart (standing or creeping: no evidence).
+
+    Parameters
+    ----------
+    t_ns : ndarray of int64
+        Sorted, unique stamps [ns].
+    counts : ndarray
+        Unwrapped cumulative counts at those stamps [pulses].
+
+    Returns
+    -------
+    ndarray of float64, length ``len(t_ns)`` (NaN at both ends)
+    """
+    t = (np.asarray(t_ns, dtype=np.int64) - int(t_ns[0])) * 1e-9 if len(t_ns) else np.zeros(0)
+    c = np.asarray(counts, dtype=np.float64)
+    out = np.full(len(t), np.nan)
+    if len(t) < 3:
+        return out
+    dl, dr = c[1:-1] - c[:-2], c[2:] - c[1:-1]
+    span_t = t[2:] - t[:-2]
+    rate = (c[2:] - c[:-2]) / span_t
+    with np.errstate(invalid="ignore", divide="ignore"):
+        e = (c[1:-1] - c[:-2] - rate * (t[1:-1] - t[:-2])) / rate
+    ok = (np.minimum(dl, dr) >= _MIN_PULSES) & np.isfinite(e)
+    out[1:-1] = np.where(ok, e, np.nan)
+    return out
+
+
+def _robust_size(x: np.ndarray) -> float:
+    """1.4826 x median |x| over the finite values (NaN when none)."""
+    x = x[np.isfinite(x)]
+    return float(1.4826 * np.median(np.abs(x))) if len(x) else np.nan
+
+
+def _group_robust_size(x: np.ndarray, group: np.ndarray, n_groups: int):
+    """Per group: 1.4826 x median |x| over the finite values, and their number."""
+    ok = np.isfinite(x)
+    g, v = group[ok], np.abs(x[ok])
+    count = np.bincount(g, minlength=n_groups)
+    med = np.full(n_groups, np.nan)
+    if len(v):
+        order = np.lexsort((v, g))
+        first = np.concatenate([[0], np.cumsum(count)[:-1]])
+        has = count > 0
+        lo = first[has] + (count[has] - 1) // 2
+        hi = first[has] + count[has] // 2
+        vs = v[order]
+        med[has] = 1.4826 * 0.5 * (vs[lo] + vs[hi])
+    return med, count
+
+
+def _keep_order(out: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Where a changed stamp meets or passes its neighbour, both keep their raw stamps."""
+    out = out.copy()
+    for _ in range(8):
+        bad = np.flatnonzero(np.diff(out) <= 0)
+        if not bad.size:
+            return out
+        out[bad] = t[bad]
+        out[bad + 1] = t[bad + 1]
+    return t
+
+
+def _unwrapped_for_evidence(counts: np.ndarray) -> np.ndarray:
+    """Cumulative count with 32-bit wraps undone (glitches left: the medians ignore them)."""
+    c = np.asarray(counts, dtype=np.int64)
+    if len(c) < 2:
+        return c.astype(np.float64)
+    return np.concatenate([[0.0], np.cumsum(np.mod(np.diff(c), _WRAP).astype(np.float64))])
+
+
+def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
+                     notes: list | None = None) -> tuple[np.ndarray, TimeBase]:
+    """Sample times of a counter log: stamps as written or regularised, from the data.
+
+    Two recorders write the same format and need opposite treatment (format part C):
+    a regular clock whose stamps are wrong (read late, rounded to the millisecond)
+    must be regularised, and irregularly timed samples whose stamps are exact (USB
+    polling) must be used as written: regularising them moves each count by the
+    sample's timing error (tens of pulses at 80 km/h).  No file says which it is, so
+    both time bases are tried and the one under which the counts are smoothest wins:
+    :func:`count_timing_residual` measures, in time, how far each count lies from the
+    line through its neighbours.  Under the right time base that is the quantisation
+    of the count (a few microseconds at speed); under the wrong one, the timing error
+    itself (hundreds of microseconds).  The regularised stamps win where their
+    residual is below ``_REGULARISE_GAIN`` (0.7) of the raw one.
+
+    The choice is made per steady stretch (:func:`_steady_stretches`) with at least
+    ``_MIN_EVIDENCE`` usable samples, else per log; a log without evidence (standing
+    train, fewer than 50 samples more than ``_MIN_PULSES`` apart) keeps its stamps,
+    since with no motion the time base does not change a speed.
+
+    Where it can fail: a logger whose stamp error is a slow wander (tens of ms over
+    seconds, not sample to sample) looks exact to this test and is kept as written;
+    millisecond stamps of irregular samples are wrong under both bases (the smaller
+    residual wins and :meth:`TimeBase.warnings` says the counts do not fit); pulses
+    counted on a different clock from the stamps' cannot be told apart from either.
+
+    Parameters
+    ----------
+    t_ns : ndarray of int64
+        Sorted, unique stamps of the log [ns].
+    counts : list of ndarray
+        The log's raw cumulative counters (32-bit, may wrap), each as long as ``t_ns``.
+    name : str
+        File name for the record.
+    window_s : 'auto' or float
+        ``'auto'`` decides from the data (regularising over 0.5 s); a number forces
+        :func:`regularise_stamps` with that window (0: the stamps as written).
+    notes : list of str, optional
+        Receives one line on the decision.
+
+    Returns
+    -------
+    t_out : ndarray of int64
+        The sample times to use, sorted and unique.
+    time_base : TimeBase
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    d = np.diff(t)
+    period = float(np.median(d)) if len(d) else np.nan
+    jitter = float(1.4826 * np.median(np.abs(d - period))) if len(d) else np.nan
+    tb = TimeBase(name, "as_written", "no_evidence", stamp_resolution_ns(t) / 1e3,
+                  period / 1e6, jitter / 1e3)
+    if window_s != "auto":
+        w = float(window_s)
+        tb.decided_by = "override"
+        out = regularise_stamps(t, w) if w > 0 else t
+        tb.method = "regularised" if w > 0 and not np.array_equal(out, t) else "as_written"
+    elif len(t) < 8 or not period > 0:
+        out = t
+    else:
+        t_reg = regularise_stamps(t, _AUTO_WINDOW_S)
+        starts, ends = _steady_stretches(t, period)
+        n_seg = len(starts)
+        seg = np.repeat(np.arange(n_seg), ends - starts)
+        e_raw = np.concatenate([count_timing_residual(t, _unwrapped_for_evidence(c))
+                                for c in counts])
+        e_reg = np.concatenate([count_timing_residual(t_reg, _unwrapped_for_evidence(c))
+                                for c in counts])
+        segs = np.tile(seg, len(counts))
+        tb.residual_raw_us = _robust_size(e_raw) * 1e6
+        tb.residual_regularised_us = _robust_size(e_reg) * 1e6
+        tb.n_evidence = int(np.count_nonzero(np.isfinite(e_raw)))
+        tb.stretches = n_seg
+        if tb.n_evidence < _MIN_EVIDENCE:
+            out = t
+        else:
+            tb.decided_by = "data"
+            log_reg = tb.residual_regularised_us < _REGULARISE_GAIN * tb.residual_raw_us
+            m_raw, n_raw = _group_robust_size(e_raw, segs, n_seg)
+            m_reg, n_reg = _group_robust_size(e_reg, segs, n_seg)
+            own = (n_raw >= _MIN_EVIDENCE) & (n_reg >= _MIN_EVIDENCE)
+            with np.errstate(invalid="ignore"):
+                sel = np.where(own, m_reg < _REGULARISE_GAIN * m_raw, log_reg)
+            out = _keep_order(np.where(sel[seg], t_reg, t), t)
+            tb.stretches_regularised = int(sel.sum())
+            tb.method = ("regularised" if sel.all() else
+                         "as_written" if not sel.any() else "mixed")
+    if not tb.stretches and len(t) > 1 and period > 0:
+        tb.stretches = len(_steady_stretches(t, period)[0])
+    if notes is not None:
+        notes.append(f"time base {tb.summary()}")
+    return out, tb
 
 
 def _gap_mask(grid_ns: np.ndarray, stamps_ns: np.ndarray, max_gap_ns: float) -> np.ndarray:
@@ -431,7 +743,10 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
     # counters and tacho
     cnt = logs["counters"]
     ic, tc = clean_stamps(cnt, notes)
-    tc = regularise_stamps(tc, cfg.stamp_window_s, notes, "counters.log")
+    time_base = {}
+    tc, time_base["counters.log"] = decide_time_base(
+        tc, [cnt.values["wheel_pulses"][ic], cnt.values["cor_pulses"][ic]], "counters.log",
+        cfg.stamp_window_s)
     tw, cw = unwrap_counter(tc, cnt.values["wheel_pulses"][ic], calib.wheel_m_per_pulse,
                             max_v * 1.5, notes, "counters.log wheel_pulses")
     v_wheel = counter_speed(grid, tw, cw, calib.wheel_m_per_pulse, cfg)
@@ -442,7 +757,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
 
     tacho = logs["tacho"]
     it, tt = clean_stamps(tacho, notes)
-    tt = regularise_stamps(tt, cfg.stamp_window_s, notes, "tacho.log")
+    tt, time_base["tacho.log"] = decide_time_base(
+        tt, [tacho.values["train_pulses"][it]], "tacho.log", cfg.stamp_window_s)
     ttr, ctr = unwrap_counter(tt, tacho.values["train_pulses"][it], calib.train_m_per_pulse,
                               max_v, notes, "tacho.log train_pulses")
     v_train = counter_speed(grid, ttr, ctr, calib.train_m_per_pulse, cfg)
@@ -505,7 +821,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
         frames[cam] = (tf, tab.values["frame"][i])
 
     return SyncedRun(spec, t0, fs, fx, fy, fz, fx_unf, saturated, gap, v_train, v_wheel,
-                     v_cor, slip, distance, position, frames, notes, centres, fx_up_zero)
+                     v_cor, slip, distance, position, frames, notes, centres, fx_up_zero,
+                     time_base=time_base)
 
 
 def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Position:

@@ -62,6 +62,7 @@ th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}
 img{max-width:100%}.note{color:#666;font-size:.9em}
 .low{color:#d62728}.medium{color:#e67800}.high{color:#2ca02c}
 nav a{margin-right:1em}
+.warn{color:#a30000}ul.warn li{margin:.3em 0}
 """
 
 
@@ -367,6 +368,14 @@ def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None
     if runs is not None and (runs["status"] != "ok").any():
         bad = runs[runs["status"] != "ok"][["night", "run", "error"]]
         parts += ["<h2>Failed runs</h2>", _table(bad)]
+    if runs is not None and "warnings" in runs and (runs["warnings"].fillna("") != "").any():
+        w = runs[runs["warnings"].fillna("") != ""]
+        items = "".join(
+            f"<li><b>{html.escape(str(r.night))}/{html.escape(str(r.run))}</b>: "
+            + "<br>".join(html.escape(x) for x in str(r.warnings).split(" | ")) + "</li>"
+            for r in w.itertuples())
+        parts += ["<h2 class='warn'>Warnings: runs that look wrong</h2>",
+                  f"<ul class='warn'>{items}</ul>"]
     ct = class_table(df)
     parts += ["<h2>Friction classes (Fig. 5.24, Table 5.3)</h2>",
               _img(f"{prefix}cof_density", pngs[f"{prefix}cof_density"], "Fig. 5.24"),

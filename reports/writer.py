@@ -46,9 +46,24 @@ def runs_frame(result) -> pd.DataFrame:
         rows.append({"night": r.night, "run": r.run, "status": r.status, "error": r.error,
                      "n_cycles": len(r.rows), "n_valid": n_valid,
                      "log_issues": "; ".join(f"{k}: {v}" for k, v in sorted(r.log_issues.items())),
+                     "warnings": " | ".join(getattr(r, "warnings", []) or []),
+                     "time_base": " | ".join(_time_base_summary(tb) for tb in
+                                             (getattr(r, "time_base", {}) or {}).values()),
                      "notes": " | ".join(n for n in r.notes if "\n" not in n)})
     return pd.DataFrame(rows, columns=["night", "run", "status", "error", "n_cycles", "n_valid",
-                                       "log_issues", "notes"])
+                                       "warnings", "time_base", "log_issues", "notes"])
+
+
+def _time_base_summary(tb: dict) -> str:
+    """``counters.log: as_written (resolution 1 us, step 5.000 ms, jitter 420 us)``."""
+    def f(key, fmt):
+        v = tb.get(key)
+        return "-" if v is None else fmt.format(v)
+    return (f"{tb.get('log')}: {tb.get('method')} by {tb.get('decided_by')} "
+            f"(resolution {f('resolution_us', '{:g}')} us, step "
+            f"{f('median_interval_ms', '{:.3f}')} ms, jitter {f('jitter_us', '{:.0f}')} us, "
+            f"residual {f('residual_raw_us', '{:.0f}')}/{f('residual_regularised_us', '{:.0f}')}"
+            " us as written/regularised)")
 
 
 def write_run_outputs(out_dir, run_result, skip=frozenset(), progress=None, *,

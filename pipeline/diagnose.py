@@ -1,0 +1,85 @@
+"""Warnings for a run that looks wrong: never lose most of a campaign without a word.
+
+Two kinds of evidence are checked after a run is cut into cycles:
+
+* **Stamps unlike any recorder we know** (:meth:`trispec.pipeline.sync.TimeBase.warnings`):
+  stamps coarser than half the sampling step, sampling steps that scatter by more than a
+  quarter of the step, or pulse counts that do not fit their stamps under either time
+  base.
+* **One reason rejecting an unusual share of the run's cycles**: more than
+  ``SHARE`` (30 %) of at least ``MIN_CYCLES`` (3) detected cycles.  ``incomplete`` is
+  exempt (it marks the cycles cut by START and STOP, a third of a three-cycle run).
+  Each warning names the likely cause and the file to look at (``CAUSES``).
+
+The warnings go into ``runs.csv`` (column ``warnings``), ``provenance.json``, the
+console and the report.  They change no result: they point a person at a run.
+"""
+
+from __future__ import annotations
+
+#: Share of a run's cycles one reason may reject before the run is flagged.
+SHARE = 0.30
+
+#: Fewest detected cycles for a share to mean anything.
+MIN_CYCLES = 3
+
+#: Reason code -> (what it means in the data, where to look).
+CAUSES: dict[str, tuple[str, str]] = {
+    "data_gap": ("the logs have gaps longer than max_interp_gap_s",
+                 "check adcs.log, counters.log and tacho.log for missing stretches"),
+    "wheel_lifted": ("Fz fell below half its loaded level inside the cycles",
+                     "check the fz gain in calibration.toml and the Fz column of adcs.log"),
+    "too_slow": ("the train speed from tacho.log was below min_train_speed_kmh",
+                 "check train_wheel in calibration.toml and the stamps of tacho.log"),
+    "speed_unreliable": ("the tacho and cor speeds disagree by more than cor_tolerance",
+                         "check train_wheel.diameter_m and cor_sensor.pulses_per_m in "
+                         "calibration.toml and the stamps of tacho.log and counters.log"),
+    "force_saturated": ("a force channel sat at the amplifier limit",
+                        "check the force gains and the amplifier range (adcs.log)"),
+    "slip_too_small": ("the traction half never reached min_slip_max_pct",
+                       "check measuring_wheel and train_wheel in calibration.toml and the "
+                       "stamps of counters.log and tacho.log"),
+    "not_monotonic": ("zero-slip points of neighbouring cycles overlap or the halves are of "
+                      "unequal length",
+                      "check the stamps of counters.log and tacho.log"),
+    "fit_failed": ("the Eq. 5.2 fit failed or fits poorly",
+                   "look at the curve pictures; check the force gains in calibration.toml"),
+}
+
+
+def run_warnings(rows: list, time_base: dict | None = None) -> list[str]:
+    """Warnings for one run (empty when nothing looks wrong).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The run's ``classifier.csv`` rows (``reject_reason`` codes joined by ``;``).
+    time_base : dict of str to TimeBase, optional
+        How the counter and tacho time bases were decided (``SyncedRun.time_base``).
+
+    Returns
+    -------
+    list of str
+    """
+    out = []
+    for tb in (time_base or {}).values():
+        out.extend(tb.warnings())
+    n = len(rows)
+    if n < MIN_CYCLES:
+        return out
+    counts: dict[str, int] = {}
+    for r in rows:
+        for code in str(r.get("reject_reason") or "").split(";"):
+            if code:
+                counts[code] = counts.get(code, 0) + 1
+    for code, k in counts.items():
+        if code == "incomplete" or k <= SHARE * n or code not in CAUSES:
+            continue
+        what, where = CAUSES[code]
+        msg = f"{code} in {k} of {n} cycles: {what}; {where}"
+        if time_base and code in ("not_monotonic", "slip_too_small", "too_slow",
+                                  "speed_unreliable"):
+            msg += " (time base: " + ", ".join(
+                f"{tb.log} {tb.method.replace('_', ' ')}" for tb in time_base.values()) + ")"
+        out.append(msg)
+    return out
