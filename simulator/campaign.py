@@ -47,7 +47,23 @@ track, direction (+1 along the station list, -1 back), delta_v_kmh (this run's c
 amplitude), fx_newton_per_volt (gain used), realities (``;``-list of the realities
 that took effect in this run), n_cycles, files_absent (``run.toml``, ``1/*.avi``),
 avi_missing_segment, avi_unreadable_segment, wheel_lifts (``kind:t0-t1`` seconds
-after START), station_stop (brake start; standstill start, end; back at speed [s]).
+after START), station_stop (brake start; standstill start, end; back at speed [s]),
+then the run's recorder settings (``SimConfig.recorder_for``): step_s [s],
+train_speed_kmh (nominal set point), normal_force_n [N], adcs_rate_hz (true ADC rate:
+sample k at k / adcs_rate_hz after START), gps_rate_hz, and per signal log
+``<key>`` in adcs, counters, tacho, gps (wissel.gpslog):
+
+stamps_<key>
+    stamp kind applied: ``exact`` (regular samples, exact stamps), ``stamp_jitter``
+    (regular samples, stamps off: reality time_jitter) or ``sampling_jitter``
+    (irregular samples stamped exactly at their true time, values at that time).
+ms_<key>
+    ``True`` if that log is stamped to the millisecond (millisecond_stamps).
+jitter_us_<key>
+    ``stamp_jitter``: the half width a [us] of the U(-a, a) stamp error;
+    ``sampling_jitter``: the sigma [us] of the sample-time error; ``exact``: 0.
+stamps_frames
+    stamp kind of the frame logs 1.log, 2.log, 3.log (``exact`` or ``stamp_jitter``).
 
 ``truth/config.json``: the SimConfig (seed, realities, nights ...) and library versions.
 """
@@ -66,7 +82,7 @@ from trispec.reports.atomic import atomic_open, atomic_write_bytes, atomic_write
 
 from . import video as vid
 from .config import Realities, SimConfig
-from .run import RunSpec, simulate_run
+from .run import STAMP_KEYS, RunSpec, aux_rng, plan_stamps, simulate_run
 from .tracks import get_track
 
 __all__ = ["SimResult", "SimulatorError", "simulate_campaign", "CAMPAIGN_CALIBRATION",
@@ -128,6 +144,9 @@ RUN_COLUMNS = [
     "night", "run", "start_utc", "stop_utc", "duration_s", "track", "direction",
     "delta_v_kmh", "fx_newton_per_volt", "realities", "n_cycles", "files_absent",
     "avi_missing_segment", "avi_unreadable_segment", "wheel_lifts", "station_stop",
+    "step_s", "train_speed_kmh", "normal_force_n", "adcs_rate_hz", "gps_rate_hz",
+    *(f"{c}_{k}" for k in STAMP_KEYS.values() for c in ("stamps", "ms", "jitter_us")),
+    "stamps_frames",
 ]
 
 
@@ -209,11 +228,14 @@ def simulate_campaign(out_dir, config: SimConfig) -> SimResult:
         for ri in range(night.runs):
             real = config.realities_for(night, ri)
             duration = config.duration_for(night, ri)
+            recorder = config.recorder_for(night, ri)
+            stamps = plan_stamps(night, ri, real, aux_rng(config.seed, ni, ri, 0))
             # a millisecond logger's clock is not in phase with the sampling: then
             # the run starts on a half millisecond (visible without jitter too)
+            ms_run = any(p["millisecond"] for p in stamps.values())
             us0 = (int(t_start.timestamp()) * 1_000_000
                    + int(nrng.integers(0, 1000)) * 1000
-                   + (500 if real.millisecond_stamps else 0))
+                   + (500 if ms_run else 0))
             run_name = _dt.datetime.fromtimestamp(us0 // 1_000_000, _dt.timezone.utc).strftime(
                 "%H%M%S"
             )
@@ -222,7 +244,8 @@ def simulate_campaign(out_dir, config: SimConfig) -> SimResult:
             s0 = frac * track.length_m if direction > 0 else (1 - frac) * track.length_m
             spec = RunSpec(night=night, run_index=ri, run_name=run_name, start_us=us0,
                            duration_s=duration, track=track, direction=direction, s0_m=s0,
-                           calibration=cal, realities=real)
+                           calibration=cal, realities=real, night_index=ni,
+                           recorder=recorder, stamps=stamps)
             rng = np.random.default_rng([config.seed, ni, ri])
             res = simulate_run(config, spec, rng)
             rdir = ndir / run_name
@@ -298,10 +321,10 @@ def _write_run(config, rdir: Path, res, real: Realities, rng, spec, track) -> di
         run_toml = {
             "track": spec.night.track,
             "direction": direction,
-            "train_speed_kmh": float(config.train_speed_kmh),
+            "train_speed_kmh": float(spec.recorder.train_speed_kmh),
             "delta_v_kmh": round(float(res.run_row["_delta_v_kmh"]), 1),
-            "step_s": float(config.step_s),
-            "normal_force_n": float(config.normal_force_n),
+            "step_s": float(spec.recorder.step_s),
+            "normal_force_n": float(spec.recorder.normal_force_n),
         }
         atomic_write_text(rdir / "run.toml",
                           "\n".join(f"{k} = {_toml_value(v)}" for k, v in run_toml.items()) + "\n")

@@ -9,10 +9,18 @@ import numpy as np
 
 from . import physics as ph
 from . import textlog as tl
-from .config import CurveClass, NightSpec, Realities, SimConfig
+from .config import (
+    STAMP_LOGS,
+    CurveClass,
+    NightSpec,
+    Realities,
+    RecorderSettings,
+    SimConfig,
+)
 from .tracks import Track, rd_to_wgs84
 
-__all__ = ["RunSpec", "RunOutput", "simulate_run", "LOG_COLUMNS"]
+__all__ = ["RunSpec", "RunOutput", "simulate_run", "plan_stamps", "aux_rng", "LOG_COLUMNS",
+           "STAMP_KEYS"]
 
 LOG_COLUMNS = {
     "adcs.log": ("utc", "fx_V", "fy_V", "fz_V"),
@@ -28,6 +36,9 @@ FRAME_LOGS = ("1.log", "2.log", "3.log")
 # samples of the 1 kHz master grid per line
 DECIMATION = {"adcs.log": 1, "counters.log": 5, "tacho.log": 10, "wissel.gpslog": 100,
               "1.log": 40, "2.log": 40, "3.log": 40}
+# short names of the signal logs in the truth columns (stamps_<key>, ...)
+STAMP_KEYS = {"adcs.log": "adcs", "counters.log": "counters", "tacho.log": "tacho",
+              "wissel.gpslog": "gps"}
 U32 = 2**32
 V_LIMIT = 10.0  # charge-amplifier output limit [V]
 DOWN = 0.5  # wheel-down threshold on the Fz envelope (fraction of the set point)
@@ -47,6 +58,84 @@ class RunSpec:
     s0_m: float
     calibration: dict
     realities: Realities
+    night_index: int = 0
+    recorder: RecorderSettings | None = None  # None: cfg.recorder_for(night, run_index)
+    stamps: dict | None = None  # log -> plan (see plan_stamps); None: drawn here
+
+
+def aux_rng(seed: int, night_index: int, run_index: int, purpose: int) -> np.random.Generator:
+    """Generator of a feature added after the run generator's draws were fixed.
+
+    New features draw from these so that a configuration which does not use them gives
+    the same bytes as before they existed.
+    """
+    return np.random.default_rng([int(seed), int(night_index), int(run_index), 104729,
+                                  int(purpose)])
+
+
+def plan_stamps(night: NightSpec, run_index: int, realities: Realities,
+                rng: np.random.Generator) -> dict:
+    """Stamp kind, millisecond stamping and jitter of every log of one run.
+
+    Parameters
+    ----------
+    night : NightSpec
+        The run's night (its ``log_stamps`` / ``millisecond_logs`` overrides apply).
+    run_index : int
+        Index of the run in its night.
+    realities : Realities
+        The run's realities (``time_jitter``, ``sampling_jitter``,
+        ``millisecond_stamps``).
+    rng : numpy.random.Generator
+        Generator for the random choices (not the run generator; see :func:`aux_rng`).
+
+    Returns
+    -------
+    dict
+        ``{log_name: {"kind": str, "millisecond": bool, "sigma_us": float}}`` for every
+        log of :data:`LOG_COLUMNS`.  ``kind`` is one of ``config.STAMP_KINDS``: only
+        ``time_jitter`` on gives ``stamp_jitter`` to every log; only
+        ``sampling_jitter`` on gives ``sampling_jitter`` to the signal logs (frame logs
+        exact); both on give each signal log one of the two at random, counters.log
+        and tacho.log different ones (frame logs ``stamp_jitter``).  Then
+        ``night.log_stamps[run_index]`` replaces the kinds of the logs it names.
+        ``millisecond`` is set on ``night.millisecond_logs[run_index]`` if given, else,
+        with ``millisecond_stamps`` on, on one of counters.log / tacho.log at random,
+        the one that is not ``sampling_jitter`` when the other is.
+        ``sigma_us`` is the sigma of the sample-time error of a ``sampling_jitter`` log
+        (U(200, 800) us; 50 us for adcs.log), 0 otherwise.
+    """
+    tj, sj = realities.time_jitter, realities.sampling_jitter
+    frame_kind = "stamp_jitter" if tj else "exact"
+    if tj and sj:
+        pick = rng.integers(0, 2, len(STAMP_LOGS))
+        i_c, i_t = STAMP_LOGS.index("counters.log"), STAMP_LOGS.index("tacho.log")
+        pick[i_t] = 1 - pick[i_c]
+        kinds = {n: ("stamp_jitter", "sampling_jitter")[int(k)]
+                 for n, k in zip(STAMP_LOGS, pick, strict=True)}
+    else:
+        kinds = dict.fromkeys(STAMP_LOGS, "sampling_jitter" if sj else frame_kind)
+    kinds.update((night.log_stamps or {}).get(run_index, {}))
+    if night.millisecond_logs is not None and run_index in night.millisecond_logs:
+        ms = set(night.millisecond_logs[run_index])
+    elif realities.millisecond_stamps:
+        # a millisecond logger is a steady clock read coarsely: where the run also has
+        # irregularly sampled logs, it is the other one (millisecond stamps of irregular
+        # samples lose the timing for good; ask for them with ``millisecond_logs``)
+        draw = int(rng.integers(0, 2))
+        pool = [n for n in ("counters.log", "tacho.log") if kinds[n] != "sampling_jitter"]
+        pool = pool or ["counters.log", "tacho.log"]
+        ms = {pool[draw % len(pool)]}
+    else:
+        ms = set()
+    plan = {}
+    for name in LOG_COLUMNS:
+        kind = kinds.get(name, frame_kind)
+        sigma = 0.0
+        if kind == "sampling_jitter":
+            sigma = 50.0 if name == "adcs.log" else float(rng.uniform(200.0, 800.0))
+        plan[name] = {"kind": kind, "millisecond": name in ms, "sigma_us": sigma}
+    return plan
 
 
 @dataclass
@@ -85,15 +174,36 @@ def _iso(us: int) -> str:
 
 
 def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> RunOutput:
-    """Simulate one run; see :mod:`trispec.simulator` for the model."""
+    """Simulate one run; see :mod:`trispec.simulator` for the model.
+
+    Parameters
+    ----------
+    cfg : SimConfig
+        The campaign configuration (curve classes, video settings).
+    spec : RunSpec
+        The run: its realities, recorder settings (``spec.recorder``; default
+        ``cfg.recorder_for``) and stamp plan (``spec.stamps``; default drawn with
+        :func:`plan_stamps`).
+    rng : numpy.random.Generator
+        The run generator (every draw of the features older than the stamp plan).
+
+    Returns
+    -------
+    RunOutput
+    """
     R = spec.realities
     out = RunOutput()
     ap = out.applied
-    step = cfg.step_s
+    rec = spec.recorder or cfg.recorder_for(spec.night, spec.run_index)
+    stamps = spec.stamps
+    if stamps is None:
+        stamps = plan_stamps(spec.night, spec.run_index, R,
+                             aux_rng(cfg.seed, spec.night_index, spec.run_index, 0))
+    step = rec.step_s
     P = 4.0 * step
     T = float(spec.duration_s)
-    dvk = cfg.delta_v_kmh + rng.uniform(-cfg.delta_v_spread_kmh, cfg.delta_v_spread_kmh)
-    Fn = cfg.normal_force_n
+    dvk = rec.delta_v_kmh + rng.uniform(-rec.delta_v_spread_kmh, rec.delta_v_spread_kmh)
+    Fn = rec.normal_force_n
     cal = spec.calibration
     gx = cal["force"]["fx_newton_per_volt"]
     gy = cal["force"]["fy_newton_per_volt"]
@@ -127,7 +237,7 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
     stops = starts + P
 
     # ---------------------------------------------------------------- speed
-    kt, kv, stop = ph.speed_profile(T, cfg.train_speed_kmh, R.speed_changes, rng)
+    kt, kv, stop = ph.speed_profile(T, rec.train_speed_kmh, R.speed_changes, rng)
     if len(kt) > 1:
         ap.add("speed_changes")
     vt = ph.smooth_knots(t, kt, kv) * ph.KMH  # m/s
@@ -302,22 +412,50 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
 
     # ---------------------------------------------------------------- per-log rows
     logs_rng = {name: np.random.default_rng(rng.integers(2**63)) for name in LOG_COLUMNS}
-    offsets = {name: int(logs_rng[name].integers(0, DECIMATION[name])) for name in LOG_COLUMNS}
+    decim = dict(DECIMATION, **{"wissel.gpslog": rec.gps_decimation})
+    offsets = {name: int(logs_rng[name].integers(0, decim[name])) for name in LOG_COLUMNS}
     gap_window = None
     if gap_cycle is not None:
         g0 = starts[gap_cycle] + rng.uniform(0.8, P - 1.3)
         gap_window = (g0, g0 + 0.5)
+    applied_stamps = {name: dict(stamps[name], jitter_us=0.0) for name in LOG_COLUMNS}
 
     def rows(name):
-        """Master-grid indices of the lines written, and the stamps [us]."""
+        """Lines written: master-grid indices, stamps [us] and true sample times.
+
+        Returns ``(sel, us, tt)``: ``sel`` the master-grid index of each line (the
+        nearest one for a sample off the grid), ``us`` its stamp [us since 1970] and
+        ``tt`` its true sample time [s after START], or ``None`` when every sample lies
+        on the master grid (the values are then ``arr[sel]``; see ``at``).
+        """
         lr = logs_rng[name]
-        dec = DECIMATION[name]
-        idx = np.arange(offsets[name], N, dec)
+        plan = applied_stamps[name]
+        dec = decim[name]
+        true_us = None  # true sample times [us after START] when off the master grid
+        if name == "adcs.log" and rec.adcs_rate_hz != 1000.0:
+            # the ADC clock runs off nominal: sample k at k / rate, stamped exactly
+            rate = rec.adcs_rate_hz
+            k = np.arange(int(np.floor((N - 1) * 1e-3 * rate)) + 1)
+            true_us = np.rint(k * (1e6 / rate)).astype(np.int64)
+        else:
+            rate = 1000.0 / dec
+            idx = np.arange(offsets[name], N, dec)
+        if plan["kind"] == "sampling_jitter":
+            # polling: the sample is taken at nominal + N(0, sigma), |error| <= 0.45
+            # period (order kept), inside the recording, and stamped at that time
+            base = idx * 1000 if true_us is None else true_us
+            half = 0.45 * 1e6 / rate
+            jr = aux_rng(cfg.seed, spec.night_index, spec.run_index,
+                         1 + list(LOG_COLUMNS).index(name))
+            err = np.clip(jr.normal(0.0, plan["sigma_us"], len(base)), -half, half)
+            true_us = np.clip(base + np.rint(err).astype(np.int64), 0, (N - 1) * 1000)
+            ap.add("sampling_jitter")
+        if true_us is not None:
+            idx = np.clip(np.rint(true_us / 1000.0), 0, N - 1).astype(np.int64)
         n = len(idx)
         keep = np.ones(n, bool)
         is_signal = name in SIGNAL_LOGS
         if is_signal and R.short_gaps and name != "wissel.gpslog":
-            rate = 1000.0 / dec
             for _ in range(max(1, int(t_end // 20))):
                 L = max(2, int(round(rate * lr.uniform(0.010, 0.040))))
                 p0 = int(lr.integers(10, max(11, n - L - 10)))
@@ -331,14 +469,21 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
             keep[cand[ok]] = False
             ap.add("dropped_samples")
         if name == "adcs.log" and gap_window is not None:
-            tt = idx * 1e-3
+            tt = idx * 1e-3 if true_us is None else true_us * 1e-6
             keep &= ~((tt >= gap_window[0]) & (tt < gap_window[1]))
         sel = idx[keep]
-        us = spec.start_us + sel.astype(np.int64) * 1000
-        if R.time_jitter:
+        if true_us is None:
+            us = spec.start_us + sel.astype(np.int64) * 1000
+        else:
+            true_us = true_us[keep]
+            us = spec.start_us + true_us
+        if plan["kind"] == "stamp_jitter":
             amp = lr.uniform(50, 200)
             us = us + np.rint(lr.uniform(-amp, amp, len(us))).astype(np.int64)
+            plan["jitter_us"] = round(float(amp), 3)
             ap.add("time_jitter")
+        elif plan["kind"] == "sampling_jitter":
+            plan["jitter_us"] = round(plan["sigma_us"], 3)
         if is_signal and R.duplicated_stamps and len(sel) > 20:
             m = max(2, len(sel) // 20000)
             pos = np.sort(lr.choice(np.arange(5, len(sel) - 5), m, replace=False))
@@ -348,12 +493,25 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
             us[same + 1] = us[same]  # the next sample carries the same stamp
             order = np.sort(np.concatenate([np.arange(len(sel)), exact]))
             sel, us = sel[order], us[order]
+            if true_us is not None:
+                true_us = true_us[order]
             ap.add("duplicated_stamps")
-        if R.millisecond_stamps and name in ("counters.log", "tacho.log"):
+        if plan["millisecond"]:
             late = lr.integers(0, 1000, len(us))
             us = ((us + late) // 1000) * 1000
             ap.add("millisecond_stamps")
-        return sel, us
+        return sel, us, None if true_us is None else true_us * 1e-6
+
+    def at(arr, sel, tt):
+        """Values of a master-grid signal at the samples ``rows`` returned."""
+        return arr[sel] if tt is None else np.interp(tt, t, arr)
+
+    def count(key, full, rev, per_unit, sel, tt):
+        """Counter values: ``full[sel]`` on the grid, else floor(rev(tt) x per_unit)."""
+        if tt is None:
+            return full[sel]
+        return (np.floor(np.interp(tt, t, rev) * per_unit).astype(np.int64)
+                + start_cnt[key]) % U32
 
     # which logs get which line-format reality
     all_logs = list(LOG_COLUMNS)
@@ -392,27 +550,28 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
         out.files[name] = head + body
 
     # adcs
-    sel, us = rows("adcs.log")
+    sel, us, tt = rows("adcs.log")
     strip = "adcs.log" in frac_logs
-    finish("adcs.log", [tl.stamps(us, strip), tl.fixed(fx[sel], 4), tl.fixed(fy[sel], 4),
-                        tl.fixed(fz[sel], 4)])
+    finish("adcs.log", [tl.stamps(us, strip), tl.fixed(at(fx, sel, tt), 4),
+                        tl.fixed(at(fy, sel, tt), 4), tl.fixed(at(fz, sel, tt), 4)])
     # counters
-    sel, us = rows("counters.log")
-    wc = wheel_cnt[sel].copy()
+    sel, us, tt = rows("counters.log")
+    wc = count("wheel", wheel_cnt, wheel_rev, ppr_mw, sel, tt).copy()
     if R.counter_glitch and len(wc) > 10:
         j = int(rng.integers(len(wc) // 4, 3 * len(wc) // 4))
         wc[j] = int(rng.integers(0, U32))
         ap.add("counter_glitch")
     finish("counters.log", [tl.stamps(us, "counters.log" in frac_logs), tl.integers(wc),
-                            tl.integers(cor_cnt[sel])])
+                            tl.integers(count("cor", cor_cnt, odo, cor_ppm, sel, tt))])
     # tacho
-    sel, us = rows("tacho.log")
-    finish("tacho.log", [tl.stamps(us, "tacho.log" in frac_logs), tl.integers(train_cnt[sel]),
-                         tl.fixed(odo[sel], 3)])
+    sel, us, tt = rows("tacho.log")
+    finish("tacho.log", [tl.stamps(us, "tacho.log" in frac_logs),
+                         tl.integers(count("train", train_cnt, train_rev, ppr_tw, sel, tt)),
+                         tl.fixed(at(odo, sel, tt), 3)])
     # gps
-    sel, us = rows("wissel.gpslog")
+    sel, us, tt = rows("wissel.gpslog")
     ng = len(sel)
-    tg = sel * 1e-3
+    tg = sel * 1e-3 if tt is None else tt
     fix = np.full(ng, 2, np.int64)
     if R.dgps_fallback:
         for _ in range(max(1, int(t_end // 60))):
@@ -425,7 +584,7 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
         fix[(tg >= a0) & (tg < a0 + dur)] = 0
         ap.add("gps_outage")
     sd = np.where(fix == 2, 0.35, 3.0 / np.sqrt(2))
-    x_true, y_true = spec.track.position(spec.s0_m + spec.direction * odo[sel])
+    x_true, y_true = spec.track.position(spec.s0_m + spec.direction * at(odo, sel, tt))
     gx_ = x_true + rng.normal(0, 1, ng) * sd
     gy_ = y_true + rng.normal(0, 1, ng) * sd
     sw = np.zeros(ng, np.int64)
@@ -437,7 +596,7 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
                              tl.integers(fix), tl.integers(sw)])
     # frame logs
     for cam, name in enumerate(FRAME_LOGS, start=1):
-        sel, us = rows(name)
+        sel, us, _ = rows(name)  # frame logs: regular sampling (no sampling_jitter)
         numbers = np.arange(len(sel))
         keep = np.ones(len(sel), bool)
         if R.dropped_frames and len(sel) > 20:
@@ -548,7 +707,18 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
         "n_cycles": n_cyc,
         "wheel_lifts": ";".join(f"{k}:{a:.3f}-{b:.3f}" for a, b, k in lifts),
         "station_stop": "" if stop is None else ";".join(f"{x:.3f}" for x in stop),
+        "step_s": rec.step_s,
+        "train_speed_kmh": rec.train_speed_kmh,
+        "normal_force_n": rec.normal_force_n,
+        "adcs_rate_hz": rec.adcs_rate_hz,
+        "gps_rate_hz": rec.gps_rate_hz,
     }
+    for name, key in STAMP_KEYS.items():
+        st = applied_stamps[name]
+        out.run_row[f"stamps_{key}"] = st["kind"]
+        out.run_row[f"ms_{key}"] = st["millisecond"]
+        out.run_row[f"jitter_us_{key}"] = st["jitter_us"]
+    out.run_row["stamps_frames"] = applied_stamps["1.log"]["kind"]
     out.run_row["_delta_v_kmh"] = dvk
     return out
 

@@ -124,6 +124,40 @@ def unwrap(c):
     return np.concatenate([[0], np.cumsum(d)])
 
 
+def grid_position(us, period):
+    """Nominal sample number of each stamp, from the stamps alone.
+
+    The stamps are rounded onto the regular grid whose phase is their circular mean:
+    any stamp or sample-time error below half a period lands on its own grid point.
+    """
+    x = (us - us[0]) % period
+    phase = np.angle(np.mean(np.exp(2j * np.pi * x / period))) / (2 * np.pi) * period
+    return np.rint((us - us[0] - phase) / period).astype(np.int64)
+
+
+def off_line(x, c, ok):
+    """Median |c_i - linear interpolation of c between its neighbours over x|."""
+    x0, x1, x2 = x[:-2], x[1:-1], x[2:]
+    c0, c1, c2 = c[:-2], c[1:-1], c[2:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = c1 - (c0 + (x1 - x0) / (x2 - x0) * (c2 - c0))
+    return float(np.median(np.abs(r[ok])))
+
+
+def values_follow_stamps(us, counts, period) -> bool:
+    """Whether cumulative counts are locally linear in the stamps, not the grid times.
+
+    Linear in the stamps: samples taken at irregular times, stamped exactly; linear in
+    the nominal grid times: regular samples with stamp errors.  The train moves ~40
+    pulses per ms, so 0.1 ms of either error shows as pulses.
+    """
+    pos = grid_position(us, period)
+    c = unwrap(counts).astype(float)
+    ok = (np.diff(pos)[:-1] == 1) & (np.diff(pos)[1:] == 1)
+    ok &= (np.diff(us)[:-1] > 0) & (np.diff(us)[1:] > 0)
+    return off_line(us.astype(float), c, ok) < off_line(pos * float(period), c, ok)
+
+
 def detect(run: Path, truth_cycles: pd.DataFrame, video: bool) -> set[str]:
     """Which part-C realities are visible in one run's files (independent of the simulator)."""
     found = set()
@@ -151,7 +185,9 @@ def detect(run: Path, truth_cycles: pd.DataFrame, video: bool) -> set[str]:
         if (df["utc"].str.extract(r"\.(\d+)Z")[0].str.len() != 6).any():
             found.add("varied_fraction_digits")
         us = df["us"].to_numpy()
-        coarse = fine_forces and len(us) > 0 and bool((us % 1000 == 0).all())
+        # (frame logs regularly sampled on a run start on the millisecond are exact)
+        coarse = (fine_forces and name in ("counters.log", "tacho.log") and len(us) > 0
+                  and bool((us % 1000 == 0).all()))
         if coarse:
             # the stamp error of a millisecond clock hides jitter, duplicates and drops
             found.add("millisecond_stamps")
@@ -159,12 +195,21 @@ def detect(run: Path, truth_cycles: pd.DataFrame, video: bool) -> set[str]:
         resid = (us - us[0]) % period
         resid = np.minimum(resid, period - resid)
         if not coarse and np.percentile(resid, 90) > 5:
-            found.add("time_jitter")
-        d = np.diff(us) / period
+            # off the grid: stamp errors of regular samples, or exact stamps of irregular
+            # samples; the counts tell them apart (adcs.log and wissel.gpslog follow the
+            # same switches but their values cannot: they are left undecided)
+            if name in ("counters.log", "tacho.log"):
+                col = "cor_pulses" if name == "counters.log" else "train_pulses"
+                follows = values_follow_stamps(us, df[col].to_numpy(np.int64), period)
+                found.add("sampling_jitter" if follows else "time_jitter")
+            elif name not in SIGNAL:
+                found.add("time_jitter")
+        # gaps counted in nominal sample numbers (irregular sampling moves the stamps)
+        d = np.diff(grid_position(us, period)) if len(us) else np.array([])
         if name in SIGNAL:
             if coarse:
                 continue
-            if (d < 0.5).any():
+            if (np.diff(us) <= 0).any():
                 found.add("duplicated_stamps")
             if ((d > 1.5) & (d < 2.5)).any():
                 found.add("dropped_samples")
@@ -478,6 +523,8 @@ def test_all_realities_visible(messy):
         seen |= detect(run, cyc, video=True)
     # zero_drift is checked alone (test above): in a short run with every reality on,
     # speed changes, lifts and saturation leave no steady full cycle to see it in.
+    # sampling_jitter shows on whichever of counters/tacho has it unless that one is
+    # also the run's millisecond log (run 0 of this seed: tacho, ms on counters).
     assert seen - {"zero_drift"} == set(Realities.names()) - VIDEO_ONLY - {"zero_drift"}
 
 
@@ -584,3 +631,301 @@ def test_spectral_cameras_write_16_bit_grey(tmp_path):
                 assert img.dtype == np.uint16 and img.shape == (h, w)
                 got.append(decode_frame_number(img))
         assert got == list(numbers)
+
+
+# ------------------------------------------------------------------ recorders (issue 11)
+V80 = 80 / 3.6  # m/s
+PER_M = {"train_pulses": 5000 / (np.pi * 0.92), "cor_pulses": 1800.0,
+         "wheel_pulses": 1024 / (np.pi * 0.100)}
+PERIOD = {name: 1_000_000 // rate for name, (_, rate) in LOGS.items()}
+STAMP_KEY = {"adcs.log": "adcs", "counters.log": "counters", "tacho.log": "tacho",
+             "wissel.gpslog": "gps"}
+
+
+def read_runs(res) -> pd.DataFrame:
+    return pd.read_csv(res.truth_dir / "runs.csv", dtype={"run": str}, keep_default_na=False)
+
+
+def grid_error(us, t0, period):
+    """Stamp minus its nominal time [us], and the grid position.
+
+    The grid of ``period`` lies on the 1 kHz master clock started at ``t0`` (START);
+    its phase (a whole number of ms) comes from the stamps.
+    """
+    x = (us - t0) % period
+    phase = np.angle(np.mean(np.exp(2j * np.pi * x / period))) / (2 * np.pi) * period
+    phase = 1000 * np.rint(phase / 1000) % period
+    pos = np.rint((us - t0 - phase) / period).astype(np.int64)
+    return us - t0 - phase - pos * period, pos
+
+
+def spread_about_line(t_s, counts, per_m, v=V80):
+    """Peak-to-peak [pulses] of the cumulative counts minus ``v t per_m``.
+
+    At most 1 (+1e-6 for float ties) when the counts are floor(distance(t) x per_m)
+    at the times t.
+    """
+    return float(np.ptp(unwrap(counts) - v * t_s * per_m))
+
+
+def wheel_distance(t_s, cyc, runs_row):
+    """Measuring-wheel distance [m] at times t_s after START, train at 80 km/h.
+
+    ``v t`` plus the integral of the four-step programme (A.5), restated from the truth.
+    """
+    step = float(runs_row["step_s"])
+    amp = float(runs_row["delta_v_kmh"]) / 3.6
+    t0 = to_us([runs_row["start_utc"]])[0]
+    starts = (to_us(cyc["start_utc"]) - t0) * 1e-6
+    fine = np.arange(0.0, t_s.max() + 0.01, 1e-4)
+    dv = np.zeros_like(fine)
+    for s in starts:
+        u = (fine - s) / step
+        tri = np.where(u < 1, u, np.where(u < 2, 2 - u, np.where(u < 3, 2 - u, u - 4)))
+        dv += np.where((u >= 0) & (u < 4), tri, 0.0) * amp
+    integ = np.concatenate([[0], np.cumsum(0.5 * (dv[1:] + dv[:-1]) * 1e-4)])
+    return V80 * t_s + np.interp(t_s, fine, integ)
+
+
+def test_sampling_jitter_stamps_irregular_values_at_the_stamps(tmp_path):
+    """Polling: samples off the regular grid, stamped exactly, counts = floor(rev(t_stamp))."""
+    cfg = SimConfig.from_options(seed=3, nights=1, runs_per_night=1, duration_s=16,
+                                 realities="sampling_jitter", video=False, step_s=1.0)
+    res = simulate_campaign(tmp_path / "sj", cfg)
+    run = run_dirs(res.campaign_dir)[0]
+    row = read_runs(res).iloc[0]
+    cyc = pd.read_csv(res.truth_dir / "cycles.csv", dtype={"run": str})
+    t0 = to_us([row["start_utc"]])[0]
+    assert row["realities"] == "sampling_jitter" and row["stamps_frames"] == "exact"
+    for name, key, cols in (("counters.log", "counters", ("cor_pulses", "wheel_pulses")),
+                            ("tacho.log", "tacho", ("train_pulses",)),
+                            ("wissel.gpslog", "gps", ()), ("adcs.log", "adcs", ())):
+        assert row[f"stamps_{key}"] == "sampling_jitter" and not row[f"ms_{key}"]
+        sigma = row[f"jitter_us_{key}"]
+        assert sigma == 50.0 if key == "adcs" else 200.0 <= sigma <= 800.0
+        df = table(run / name)
+        us = df["us"].to_numpy()
+        period = PERIOD[name]
+        err, pos = grid_error(us, t0, period)
+        # irregular: the error about the grid is N(0, sigma), clipped to 0.45 period
+        assert np.std(err) == pytest.approx(sigma, rel=0.2), name
+        assert np.abs(err).max() <= 0.45 * period + 0.2 * sigma
+        assert (np.diff(pos) == 1).all() and (np.diff(us) > 0).all()  # order kept
+        t = (us - t0) * 1e-6
+        for col in cols:
+            c = df[col].to_numpy(np.int64)
+            if col == "wheel_pulses":  # rounded amplitude in runs.csv: 0.7 pulse
+                assert np.ptp(unwrap(c) - wheel_distance(t, cyc, row) * PER_M[col]) < 2
+                continue
+            assert spread_about_line(t, c, PER_M[col]) <= 1 + 1e-6, col  # at the stamps
+            t_grid = t - err * 1e-6  # the nominal times: counts are far off the line
+            assert spread_about_line(t_grid, c, PER_M[col]) > 10, col
+        if name == "tacho.log":
+            assert np.abs(df["distance_m"].to_numpy() - V80 * t).max() < 0.001
+    # cycles of 4 steps of 1.0 s in the truth, and run.toml says so
+    assert ((to_us(cyc["stop_utc"]) - to_us(cyc["start_utc"])) == 4_000_000).all()
+    assert row["step_s"] == 1.0
+    assert tomllib.loads((run / "run.toml").read_text())["step_s"] == 1.0
+    # separate generators: the same run without the new reality has the same truth
+    # cycles and the same (regular) frame logs
+    ref = simulate_campaign(tmp_path / "none", SimConfig.from_options(
+        seed=3, nights=1, runs_per_night=1, duration_s=16, realities="none", video=False,
+        step_s=1.0))
+    assert ((ref.truth_dir / "cycles.csv").read_bytes()
+            == (res.truth_dir / "cycles.csv").read_bytes())
+    ref_run = run_dirs(ref.campaign_dir)[0]
+    assert ref_run.name == run.name
+    for name in ("1.log", "2.log", "3.log"):
+        assert (ref_run / name).read_bytes() == (run / name).read_bytes()
+
+
+def test_time_jitter_counts_lie_on_the_regular_grid(tmp_path):
+    """Stamp jitter: values of the regular grid times, stamps off by U(-a, a)."""
+    res = simulate_campaign(tmp_path, one_night(Realities.only("time_jitter"), duration=12.0))
+    run = run_dirs(res.campaign_dir)[0]
+    row = read_runs(res).iloc[0]
+    t0 = to_us([row["start_utc"]])[0]
+    assert row["stamps_frames"] == "stamp_jitter"
+    for name, key, col in (("counters.log", "counters", "cor_pulses"),
+                           ("tacho.log", "tacho", "train_pulses")):
+        assert row[f"stamps_{key}"] == "stamp_jitter"
+        df = table(run / name)
+        us = df["us"].to_numpy()
+        err, _ = grid_error(us, t0, PERIOD[name])
+        assert np.abs(err).max() <= row[f"jitter_us_{key}"] + 0.5
+        assert 50 <= row[f"jitter_us_{key}"] <= 200
+        c = df[col].to_numpy(np.int64)
+        t = (us - t0) * 1e-6
+        assert spread_about_line(t - err * 1e-6, c, PER_M[col]) <= 1 + 1e-6  # on the grid
+        assert spread_about_line(t, c, PER_M[col]) > 3  # not at the stamps
+
+
+def test_both_jitters_mix_per_log(tmp_path):
+    """Both kinds on: one kind per log, counters.log and tacho.log always different."""
+    res = simulate_campaign(tmp_path, one_night(
+        Realities.only("time_jitter", "sampling_jitter"), duration=12.0, runs=3, seed=8))
+    runs = read_runs(res)
+    kinds = {"stamp_jitter", "sampling_jitter"}
+    for _, row in runs.iterrows():
+        run = res.campaign_dir / row["night"] / row["run"]
+        assert {row["stamps_counters"], row["stamps_tacho"]} == kinds
+        assert {row["stamps_adcs"], row["stamps_gps"]} <= kinds
+        assert row["stamps_frames"] == "stamp_jitter"
+        assert set(row["realities"].split(";")) == {"time_jitter", "sampling_jitter"}
+        for name, key, col in (("counters.log", "counters", "cor_pulses"),
+                               ("tacho.log", "tacho", "train_pulses")):
+            df = table(run / name)
+            follows = values_follow_stamps(df["us"].to_numpy(), df[col].to_numpy(np.int64),
+                                           PERIOD[name])
+            assert follows == (row[f"stamps_{key}"] == "sampling_jitter"), name
+
+
+def test_millisecond_stamps_on_the_chosen_logs(tmp_path):
+    """The reality stamps one of counters/tacho to the ms; the override chooses any."""
+    night = NightSpec("2008-10-14_hoekselijn", "hoekselijn", runs=3,
+                      millisecond_logs={0: ("counters.log", "tacho.log"), 1: ()},
+                      log_stamps={1: {"counters.log": "sampling_jitter"}})
+    cfg = SimConfig(seed=6, nights=(night,), run_duration_s=12.0,
+                    realities=Realities.only("millisecond_stamps"), video=False)
+    res = simulate_campaign(tmp_path, cfg)
+    runs = read_runs(res)
+    ms_cols = [f"ms_{k}" for k in ("adcs", "counters", "tacho", "gps")]
+    chosen = [set(np.array(["adcs.log", "counters.log", "tacho.log", "wissel.gpslog"])[
+        row[ms_cols].to_numpy(bool)]) for _, row in runs.iterrows()]
+    assert chosen[0] == {"counters.log", "tacho.log"}  # override: both
+    assert chosen[1] == set()  # override: none
+    assert chosen[2] in ({"counters.log"}, {"tacho.log"})  # the reality: exactly one
+    for (_, row), ms in zip(runs.iterrows(), chosen, strict=True):
+        run = res.campaign_dir / row["night"] / row["run"]
+        for name in SIGNAL:
+            us = table(run / name)["us"].to_numpy()
+            if name in ms:
+                assert (us % 1000 == 0).all(), (row["run"], name)
+            elif ms:  # the run starts on a half millisecond, the other logs follow it
+                assert (us % 1000 == 500).all(), (row["run"], name)
+            elif row[f"stamps_{STAMP_KEY[name]}"] == "exact":  # no ms log: all regular
+                assert (np.diff(us) == PERIOD[name]).all(), (row["run"], name)
+            else:
+                assert (us % 1000 != 0).mean() > 0.9
+        assert ("millisecond_stamps" in row["realities"]) == bool(ms)
+    # log_stamps applies to its run only
+    assert list(runs["stamps_counters"]) == ["exact", "sampling_jitter", "exact"]
+    assert set(runs["stamps_tacho"]) == {"exact"}
+    assert runs["realities"].iloc[1] == "sampling_jitter"
+
+
+@pytest.mark.parametrize("rate", [1000.5, 999.5])
+def test_adcs_clock_off_nominal(tmp_path, rate):
+    """Sample k of adcs.log at k / rate after START, stamped exactly; other logs unchanged."""
+    kw = dict(seed=4, nights=1, runs_per_night=1, duration_s=12, realities="none",
+              video=False)
+    res = simulate_campaign(tmp_path / "a", SimConfig.from_options(adcs_rate_hz=rate, **kw))
+    ref = simulate_campaign(tmp_path / "b", SimConfig.from_options(**kw))
+    run, ref_run = run_dirs(res.campaign_dir)[0], run_dirs(ref.campaign_dir)[0]
+    row = read_runs(res).iloc[0]
+    assert row["adcs_rate_hz"] == rate
+    a = table(run / "adcs.log")
+    us = a["us"].to_numpy()
+    k = np.arange(len(us))
+    t0 = to_us([row["start_utc"]])[0]
+    assert np.abs(us - t0 - k * 1e6 / rate).max() <= 0.5 + 1e-6
+    assert np.median(np.diff(us[::1000])) / 1000 == pytest.approx(1e6 / rate, abs=0.002)
+    assert np.median(a["fz_V"]) == pytest.approx(1200 / 800, abs=1e-4)
+    for name in ("counters.log", "tacho.log", "wissel.gpslog", "1.log"):
+        assert (run / name).read_bytes() == (ref_run / name).read_bytes()
+    assert ((res.truth_dir / "cycles.csv").read_bytes()
+            == (ref.truth_dir / "cycles.csv").read_bytes())
+
+
+def test_recorder_settings_in_the_files_and_the_truth(tmp_path):
+    """5 Hz GPS, 900 N, 108 km/h and 20 % slip (delta_v 21.6 km/h, no spread)."""
+    cfg = SimConfig.from_options(seed=2, nights=1, runs_per_night=1, duration_s=14,
+                                 realities="none", video=False, gps_rate_hz=5,
+                                 normal_force_n=900, train_speed_kmh=108, slip_max_pct=20)
+    assert cfg.delta_v_kmh == pytest.approx(21.6) and cfg.delta_v_spread_kmh == 0
+    res = simulate_campaign(tmp_path, cfg)
+    run = run_dirs(res.campaign_dir)[0]
+    row = read_runs(res).iloc[0]
+    assert (row["gps_rate_hz"], row["normal_force_n"], row["train_speed_kmh"]) == (5, 900, 108)
+    assert row["delta_v_kmh"] == pytest.approx(21.6)
+    rt = tomllib.loads((run / "run.toml").read_text())
+    assert (rt["normal_force_n"], rt["train_speed_kmh"], rt["delta_v_kmh"]) == (900, 108, 21.6)
+    g = table(run / "wissel.gpslog")["us"].to_numpy()
+    assert np.median(np.diff(g)) == 200_000
+    a = table(run / "adcs.log")
+    assert np.median(a["fz_V"]) * 800 == pytest.approx(900, abs=0.1)
+    tc = table(run / "tacho.log")
+    v = np.diff(tc["train_pulses"]) / PER_M["train_pulses"] / np.diff(tc["us"] * 1e-6)
+    assert np.median(v) * 3.6 == pytest.approx(108, rel=1e-3)
+    cyc = pd.read_csv(res.truth_dir / "cycles.csv", dtype={"run": str})
+    assert np.allclose(cyc["slip_max_pct"], 20.0, atol=1e-3)
+    assert np.allclose(cyc["cof_half_slip"], lognormal_traction(
+        10.0, cyc["fit_a"], cyc["fit_b"], cyc["fit_c"]), rtol=1e-4)
+    assert ((to_us(cyc["stop_utc"]) - to_us(cyc["start_utc"])) == 6_000_000).all()
+
+
+def test_per_run_recorder_overrides_apply_to_their_run_only(tmp_path):
+    night = NightSpec("2008-10-14_hoekselijn", "hoekselijn", runs=2,
+                      run_recorders={1: {"step_s": 2.0, "gps_rate_hz": 5,
+                                         "normal_force_n": 900}},
+                      log_stamps={1: {"tacho.log": "sampling_jitter"}})
+    cfg = SimConfig(seed=1, nights=(night,), run_duration_s=17.0,
+                    realities=Realities.none(), video=False)
+    assert cfg.recorder_for(night, 0) == cfg.recorder
+    res = simulate_campaign(tmp_path, cfg)
+    runs = read_runs(res)
+    cyc = pd.read_csv(res.truth_dir / "cycles.csv", dtype={"run": str})
+    assert list(runs["step_s"]) == [1.5, 2.0] and list(runs["gps_rate_hz"]) == [10, 5]
+    assert list(runs["stamps_tacho"]) == ["exact", "sampling_jitter"]
+    for (_, row), step, gps, fn in zip(runs.iterrows(), (1.5, 2.0), (100_000, 200_000),
+                                       (1200, 900), strict=True):
+        run = res.campaign_dir / row["night"] / row["run"]
+        c = cyc[cyc["run"] == row["run"]]
+        assert ((to_us(c["stop_utc"]) - to_us(c["start_utc"])) == 4 * step * 1e6).all()
+        assert np.median(np.diff(table(run / "wissel.gpslog")["us"])) == gps
+        assert np.median(table(run / "adcs.log")["fz_V"]) * 800 == pytest.approx(fn, abs=0.1)
+        rt = tomllib.loads((run / "run.toml").read_text())
+        assert (rt["step_s"], rt["normal_force_n"]) == (step, fn)
+        us = table(run / "tacho.log")["us"].to_numpy()
+        assert bool((np.diff(us) == 10_000).all()) == (row["stamps_tacho"] == "exact")
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"step_s": 0.9}, "step_s"),
+    ({"step_s": 2.1}, "step_s"),
+    ({"train_speed_kmh": 109}, "train_speed_kmh"),
+    ({"train_speed_kmh": 20}, "train_speed_kmh"),
+    ({"delta_v_kmh": 16.0}, "20 %"),  # 16 + spread 1 at 80 km/h
+    ({"slip_max_pct": 21}, "20 %"),
+    ({"slip_max_pct": 15, "delta_v_kmh": 12.0}, "not both"),
+    ({"delta_v_kmh": 5.0, "delta_v_spread_kmh": 5.0}, "delta_v_spread_kmh"),
+    ({"delta_v_kmh": -1.0}, "delta_v_kmh"),
+    ({"normal_force_n": 100}, "normal_force_n"),
+    ({"adcs_rate_hz": 1001}, "adcs_rate_hz"),
+    ({"adcs_rate_hz": 999.4}, "adcs_rate_hz"),
+    ({"gps_rate_hz": 3}, "gps_rate_hz"),
+    ({"gps_rate_hz": 100}, "gps_rate_hz"),
+])
+def test_recorder_settings_refused_outside_the_contract(kw, match):
+    with pytest.raises(SimConfigError, match=match):
+        SimConfig.from_options(nights=1, runs_per_night=1, **kw)
+
+
+def test_invalid_overrides_refused():
+    SimConfig.from_options(delta_v_kmh=16.0, delta_v_spread_kmh=0.0)  # 20 % exactly
+    SimConfig.from_options(slip_max_pct=20, train_speed_kmh=108)
+    h = ("2008-10-14_h", "hoekselijn")
+    with pytest.raises(SimConfigError, match="run index"):
+        NightSpec(*h, runs=2, run_recorders={2: {"step_s": 1.0}})
+    with pytest.raises(SimConfigError, match="recorder setting"):
+        SimConfig(nights=(NightSpec(*h, run_recorders={0: {"speed": 1.0}}),))
+    with pytest.raises(SimConfigError, match="run 1: step_s"):
+        SimConfig(nights=(NightSpec(*h, run_recorders={1: {"step_s": 3.0}}),))
+    with pytest.raises(SimConfigError, match="stamp kind"):
+        NightSpec(*h, log_stamps={0: {"tacho.log": "jittery"}})
+    with pytest.raises(SimConfigError, match="log name"):
+        NightSpec(*h, log_stamps={0: {"1.log": "exact"}})
+    with pytest.raises(SimConfigError, match="log name"):
+        NightSpec(*h, millisecond_logs={0: ("odometer.log",)})
+    with pytest.raises(SimConfigError, match="run index"):
+        NightSpec(*h, runs=1, millisecond_logs={1: ("tacho.log",)})
