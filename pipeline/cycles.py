@@ -285,6 +285,27 @@ def wheel_down_mask(run: SyncedRun, cfg: Config) -> np.ndarray:
     return run.fz_n > cfg.wheel_down_fraction * level
 
 
+def recorded_mask(run: SyncedRun, cfg: Config) -> np.ndarray:
+    """Grid samples inside the recording of every log the checks read.
+
+    The grid spans ``adcs.log``; ``counters.log`` and ``tacho.log`` start a few
+    milliseconds later and end earlier (their own sample periods, a truncated last
+    line).  Outside a log's own record ``sync`` leaves the speeds NaN and marks ``gap``:
+    that is the start or the end of the recording, not a gap in it.  Everything between
+    the edges is recorded, gaps included.  An excursion running into an edge is cut
+    there (``incomplete``).  (The speeds next to the edges are the Savitzky-Golay fit
+    over the counter's own record, :func:`trispec.pipeline.sync.counter_speed`: no
+    held counts beyond the last stamp.)
+    """
+    n = len(run)
+    missing = run.gap | ~np.isfinite(run.v_train_ms) | ~np.isfinite(run.v_wheel_ms)
+    have = np.flatnonzero(~missing)
+    inside = np.zeros(n, bool)
+    if len(have):
+        inside[have[0]:have[-1] + 1] = True
+    return inside
+
+
 def _pairs(exc, fs):
     """Pair excursions into cycles: (positive, negative), either may be None."""
     pairs = []
@@ -313,6 +334,7 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
     n = len(run)
     exc = find_excursions(run.slip_pct, cfg, run.v_wheel_ms - run.v_train_ms)
     wheel_down = wheel_down_mask(run, cfg)
+    recorded = recorded_mask(run, cfg)
 
     pairs = _pairs(exc, fs)
     fx_zero = fx_zero_drift(run, pairs, wheel_down, cfg)
@@ -345,33 +367,56 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
         if incomplete:
             reasons.append("incomplete")
         sl = slice(lo, hi + 1)
-        if run.gap[sl].any():
-            reasons.append("data_gap")
-        if not wheel_down[sl].all():
-            reasons.append("wheel_lifted")
+        # every check reads only the recorded part of the cycle (``recorded``): the
+        # samples beyond the start or end of the record are what makes it incomplete
+        rec = recorded[sl]
         vt = run.v_train_ms[sl]
-        if not np.isfinite(vt).all() or np.nanmin(vt) * 3.6 < cfg.min_train_speed_kmh:
+        vt_ok = np.isfinite(vt)
+        # a gap inside the record; a train speed missing there is a gap in tacho.log
+        if (run.gap[sl] & rec).any() or (rec & ~vt_ok).any():
+            reasons.append("data_gap")
+        down = wheel_down[sl] & rec
+        if rec.any() and not down[rec].all():
+            reasons.append("wheel_lifted")
+        # below the minimum speed where the speed is known and the wheel is down
+        with np.errstate(invalid="ignore"):
+            slow = down & vt_ok & (vt * 3.6 < cfg.min_train_speed_kmh)
+        if slow.any():
             reasons.append("too_slow")
         vc = run.v_cor_ms[sl]
-        if np.isfinite(vc).mean() > 0.9:
-            with np.errstate(invalid="ignore", divide="ignore"):
-                rel = np.nanmedian(np.abs(vc - vt) / vt)
+        # the cor check where both speeds are known and the train moves (the relative
+        # difference is undefined at standstill)
+        with np.errstate(invalid="ignore"):
+            both = rec & vt_ok & np.isfinite(vc) & (vt > 1.0)
+            cor_ok = rec & np.isfinite(vc)
+        if rec.any() and cor_ok[rec].mean() > 0.9 and both.any():
+            rel = float(np.median(np.abs(vc[both] - vt[both]) / vt[both]))
             if rel > cfg.cor_tolerance:
                 reasons.append("speed_unreliable")
-        if run.saturated[sl].any():
+        if (run.saturated[sl] & rec).any():
             reasons.append("force_saturated")
         with np.errstate(invalid="ignore", divide="ignore"):
             cof_all = (fx[sl] - fx_zero[sl]) / run.fz_n[sl]
             cof_unf = (run.fx_unfiltered_n[sl] - fx_zero[sl]) / run.fz_n[sl]
         slip_all = run.slip_pct[sl]
+        slip_rec = np.where(rec, slip_all, np.nan)  # what the checks read
         if p is not None:
             mid_i = int(round(middle)) if np.isfinite(middle) else p.b
             mid_i = min(max(mid_i, lo), hi)
             n_tr = mid_i - lo
         else:
             n_tr = 0
-        slip_max = float(np.nanmax(slip_all[:n_tr])) if n_tr > 0 else np.nan
-        if np.isfinite(slip_max) and slip_max < cfg.min_slip_max_pct:
+        slip_max = (float(np.nanmax(slip_rec[:n_tr]))
+                    if n_tr > 0 and np.isfinite(slip_rec[:n_tr]).any() else np.nan)
+        if np.isfinite(slip_max) and run.slip_peak_pct is not None:
+            # the largest slip from the short-window speed (Config.peak_speed_window_s)
+            peak = np.where(rec[:n_tr], run.slip_peak_pct[sl][:n_tr], np.nan)
+            if np.isfinite(peak).any():
+                slip_max = max(slip_max, float(np.nanmax(peak)))
+        # the amplitude is known only when the record holds the whole traction rise and
+        # fall: an excursion cut by the record's start or end is incomplete, not small
+        if (p is not None and not (p.cut_in or p.cut_out) and np.isfinite(slip_max)
+                and slip_max < cfg.min_slip_max_pct):
             reasons.append("slip_too_small")
         if not incomplete and np.isfinite(median_half):
             d1, d2 = p.zero_out - p.zero_in, q.zero_out - q.zero_in
@@ -380,19 +425,19 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
                 reasons.append("not_monotonic")
         # each half stays on its side of zero (beyond a fifth of its amplitude the
         # other sign is another step of the programme: a misplaced flank zero)
-        if np.isfinite(slip_max) and n_tr > 0 and np.nanmin(slip_all[:n_tr]) < -0.2 * slip_max:
+        if np.isfinite(slip_max) and n_tr > 0 and np.nanmin(slip_rec[:n_tr]) < -0.2 * slip_max:
             reasons.append("not_monotonic")
-        brake = slip_all[n_tr:]
+        brake = slip_rec[n_tr:]
         if brake.size and np.isfinite(brake).any():
             b_min = float(np.nanmin(brake))
             if b_min < 0 and np.nanmax(brake) > -0.2 * b_min:
                 reasons.append("not_monotonic")
         cof_half = np.nan
         if n_tr > 0 and np.isfinite(slip_max):
-            pk = int(np.nanargmax(slip_all[:n_tr]))
+            pk = int(np.nanargmax(slip_rec[:n_tr]))
             # the branch fits use the unfiltered COF: a least-squares line over the band
             # averages the vibration noise without the filter's smearing along slip
-            s_tr, f_tr = slip_all[:n_tr], cof_unf[:n_tr]
+            s_tr, f_tr = slip_rec[:n_tr], cof_unf[:n_tr]
             vals = [_branch_value(s_tr[:pk + 1], f_tr[:pk + 1], slip_max / 2,
                                   cfg.half_slip_band_pct),
                     _branch_value(s_tr[pk:], f_tr[pk:], slip_max / 2, cfg.half_slip_band_pct)]
