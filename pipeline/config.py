@@ -28,6 +28,15 @@ class Config:
     speed_window_s : 0.101
         Savitzky-Golay window of the differentiated pulse counts (speeds).
     speed_polyorder : 2
+    peak_speed_window_s : 0.031
+        Savitzky-Golay window of the measuring-wheel speed from which the largest slip
+        of a cycle (``slip_max_pct``) is read.  The slip programme is a ramp up and down
+        (thesis Fig. 5.18) with a corner at the top; a derivative filter of half width
+        ``L`` rounds that corner by ``3/8 L`` times the ramp rate, 0.38 % slip for the
+        101 ms window at 20 % in 1 s steps (0.17 % at the thesis' 13.75 % in 1.5 s).
+        31 ms leaves 0.12 % at that extreme; the wheel counter's quantisation adds
+        0.03 % of noise there.  The train speed keeps ``speed_window_s`` (it has no
+        corner).
     stamp_window_s : 'auto'
         Time base of the counter and tacho logs.  ``'auto'`` decides per log and per
         steady stretch from the data whether the stamps are used as written (exact
@@ -95,6 +104,7 @@ class Config:
     force_polyorder: int = 3
     speed_window_s: float = 0.101
     speed_polyorder: int = 2
+    peak_speed_window_s: float = 0.031
     stamp_window_s: float | str = "auto"
     despike_size: int = 7
     despike_threshold: float = 6.0

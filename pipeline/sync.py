@@ -12,15 +12,21 @@ Clean-up of the stamps (format part C)
 --------------------------------------
 Rows are sorted by time (stable); of rows with the same stamp the first is kept;
 the number of reversed and duplicated stamps is recorded in ``SyncedRun.notes``.
-The stamps of the counter and tacho logs, whose counts are differentiated into
-speeds, are then regularised (:func:`regularise_stamps`): within each stretch of
-steady sampling a moving mean over ``Config.stamp_window_s`` of their deviation from
-a steady clock replaces the jitter and rounding of each stamp.  A logger that stamps
-to the millisecond (allowed: 1 to 6 fractional digits) puts +-1 ms on a 5 ms
-counter period; differentiated as written that is several per cent of speed noise,
-and through the zero-slip points the Fx zero it shifts COF by 0.1 and more.  The
-force log keeps its stamps: COF is a ratio within one line, and a millisecond of
-force timing moves a point of a 6 s cycle by 0.01 % slip.
+The counter and tacho logs, whose counts are differentiated into speeds, then get
+the time base their recorder needs, decided from the data
+(:func:`decide_time_base`): a steady clock with wrong stamps (read late, written to
+the millisecond; allowed: 1 to 6 fractional digits) is regularised
+(:func:`regularise_stamps`: within each stretch of steady sampling a moving mean over
+0.5 s of the deviation from a steady clock replaces the jitter and rounding of each
+stamp), while exact stamps of irregularly timed samples are used as written.  Both
+are tried per log and per steady stretch; the one under which the pulse count is
+smoothest on its stamps wins.  ``Config.stamp_window_s`` overrides the choice.  A
+millisecond of stamp error on a 5 ms counter period, differentiated as written, is
+several per cent of speed noise and, through the zero-slip points and the Fx zero,
+0.1 of COF; regularising exact stamps of irregular samples moves each count by its
+sample's timing error, and neighbouring cycles overlap.  The force log keeps its
+stamps: COF is a ratio within one line, and a millisecond of force timing moves a
+point of a 6 s cycle by 0.01 % slip.
 
 Speeds
 ------
@@ -141,6 +147,11 @@ class SyncedRun:
     fx_up_zero_index, fx_up_zero_n : ndarray
         Grid positions (centres) of the wheel-up stretches and the mean Fx there [N]:
         zero references of Fx besides the zero-slip points.
+    slip_peak_pct : ndarray
+        Slip as ``slip_pct`` with the measuring-wheel speed differentiated over the
+        short ``Config.peak_speed_window_s`` [%]: the largest slip of a cycle is read
+        from it (the long window rounds the corner of the slip programme, see
+        ``Config.peak_speed_window_s``).
     time_base : dict of str to TimeBase
         How the sample times of ``counters.log`` and ``tacho.log`` were decided
         (:func:`decide_time_base`), with the evidence.
@@ -168,6 +179,7 @@ class SyncedRun:
     fx_zero_n: np.ndarray | None = None
     wheel_down: np.ndarray | None = None
     time_base: dict = dataclasses.field(default_factory=dict)
+    slip_peak_pct: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.fx_n)
@@ -302,6 +314,9 @@ class TimeBase:
         Steady stretches of the log; ``stretches_regularised`` of them regularised.
     n_evidence : int
         Samples that carried evidence (moving fast enough).
+    n_samples, n_shared_stamps : int
+        Lines of the log with a stamp, and how many of them repeated the stamp of
+        another line (dropped by :func:`clean_stamps`).
     """
 
     log: str
@@ -315,6 +330,8 @@ class TimeBase:
     stretches: int = 0
     stretches_regularised: int = 0
     n_evidence: int = 0
+    n_samples: int = 0
+    n_shared_stamps: int = 0
 
     def as_dict(self) -> dict:
         """Plain dictionary (JSON-ready, rounded)."""
@@ -336,28 +353,48 @@ class TimeBase:
     def warnings(self) -> list:
         """What about these stamps is unlike any recorder we know (empty if nothing).
 
-        Stamps coarser than half the sampling step (samples share stamps), steps that
-        scatter by more than a quarter of the step, or counts that stay off their
-        stamps by more than a tenth of a step under the time base chosen (speeds and
-        slip then carry that error).
+        Lines sharing stamps (over 1 %) or stamps coarser than half the step whose
+        steps scatter by the resolution, steps that scatter by more than a quarter of
+        the step and twice the resolution, or counts that stay off their stamps by
+        more than 100 us (and 2 % of the step) under the time base chosen (speeds and
+        slip then carry that error; known recorders leave 1-40 us).
         """
         out = []
         step_us = self.median_interval_ms * 1e3
         if not np.isfinite(step_us) or step_us <= 0:
             return out
-        if self.resolution_us > 0.5 * step_us:
+        shared = self.n_shared_stamps / max(self.n_samples, 1)
+        if shared > 0.01:
+            out.append(f"{self.log}: {100 * shared:.0f} % of the lines repeat the stamp of "
+                       f"another (stamps resolve {self.resolution_us / 1e3:g} ms, median step "
+                       f"{self.median_interval_ms:.3f} ms): the stamps are coarser than the "
+                       f"sampling and the repeats are dropped; check the logger of {self.log}")
+        elif self.resolution_us > 0.5 * step_us and self.jitter_us >= 0.25 * self.resolution_us:
+            # steps scatter by the resolution: the rounding of coarse stamps, not a clock
+            # ticking on round times (whose steps are all equal)
             out.append(f"{self.log}: stamps resolve only {self.resolution_us / 1e3:g} ms, "
-                       f"coarser than half the {self.median_interval_ms:.3f} ms sampling step "
-                       "(samples share stamps): check the logger of " + self.log)
-        if self.jitter_us > 0.25 * step_us:
+                       f"coarser than half the {self.median_interval_ms:.3f} ms sampling step: "
+                       "check the logger of " + self.log)
+        if self.jitter_us > 0.25 * step_us and self.jitter_us > 2 * self.resolution_us:
+            # (a scatter of the order of the resolution is the rounding of the stamps)
             out.append(f"{self.log}: sampling steps scatter by {self.jitter_us:.0f} us about "
                        f"the median {self.median_interval_ms:.3f} ms, unlike a steady logger: "
                        "check the stamps of " + self.log)
         r = self.residual_used_us
-        if np.isfinite(r) and r > 0.1 * step_us:
+        # known recorders leave the quantisation of the count: 1-40 us at speed
+        if np.isfinite(r) and r > max(100.0, 0.02 * step_us):
+            better = ""
+            if self.decided_by == "override":
+                alt = (self.residual_raw_us if self.method == "regularised"
+                       else self.residual_regularised_us)
+                if np.isfinite(alt) and alt < _REGULARISE_GAIN * r:
+                    better = (f" (the other time base leaves {alt:.0f} us: the "
+                              "stamp_window_s override contradicts the data)")
             out.append(f"{self.log}: pulse counts stay {r:.0f} us off their stamps under "
-                       f"both time bases (step {self.median_interval_ms:.3f} ms): speeds and "
-                       "slip carry that error; check the stamps of " + self.log)
+                       f"the time base used, {self.method.replace('_', ' ')} by "
+                       f"{self.decided_by.replace('_', ' ')} (step "
+                       f"{self.median_interval_ms:.3f} ms){better}: speeds and slip carry "
+                       "that error; check the stamps of " + self.log)
         return out
 
     def summary(self) -> str:
@@ -369,7 +406,7 @@ class TimeBase:
             parts[0] += f" ({self.stretches_regularised}/{self.stretches} stretches regularised)"
         parts.append(f"resolution {self.resolution_us:g} us, median step "
                      f"{self.median_interval_ms:.3f} ms, jitter {us(self.jitter_us)}")
-        if self.decided_by == "data":
+        if np.isfinite(self.residual_raw_us):
             parts.append(f"count residual {us(self.residual_raw_us)} as written, "
                          f"{us(self.residual_regularised_us)} regularised")
         else:
@@ -477,7 +514,8 @@ def _unwrapped_for_evidence(counts: np.ndarray) -> np.ndarray:
 
 
 def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
-                     notes: list | None = None) -> tuple[np.ndarray, TimeBase]:
+                     notes: list | None = None,
+                     n_shared_stamps: int = 0) -> tuple[np.ndarray, TimeBase]:
     """Sample times of a counter log: stamps as written or regularised, from the data.
 
     Two recorders write the same format and need opposite treatment (format part C):
@@ -516,6 +554,8 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
         :func:`regularise_stamps` with that window (0: the stamps as written).
     notes : list of str, optional
         Receives one line on the decision.
+    n_shared_stamps : int
+        Lines dropped before because they repeated another line's stamp (evidence).
 
     Returns
     -------
@@ -529,15 +569,16 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     jitter = float(1.4826 * np.median(np.abs(d - period))) if len(d) else np.nan
     tb = TimeBase(name, "as_written", "no_evidence", stamp_resolution_ns(t) / 1e3,
                   period / 1e6, jitter / 1e3)
-    if window_s != "auto":
-        w = float(window_s)
+    override = window_s != "auto"
+    if override:
         tb.decided_by = "override"
-        out = regularise_stamps(t, w) if w > 0 else t
-        tb.method = "regularised" if w > 0 and not np.array_equal(out, t) else "as_written"
-    elif len(t) < 8 or not period > 0:
+        w = float(window_s)
+    if len(t) < 8 or not period > 0:
         out = t
     else:
-        t_reg = regularise_stamps(t, _AUTO_WINDOW_S)
+        # the evidence is gathered under an override too: the warnings then say when
+        # the data contradict it
+        t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S)
         starts, ends = _steady_stretches(t, period)
         n_seg = len(starts)
         seg = np.repeat(np.arange(n_seg), ends - starts)
@@ -550,7 +591,11 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
         tb.residual_regularised_us = _robust_size(e_reg) * 1e6
         tb.n_evidence = int(np.count_nonzero(np.isfinite(e_raw)))
         tb.stretches = n_seg
-        if tb.n_evidence < _MIN_EVIDENCE:
+        if override:
+            out = t_reg if w > 0 else t
+            tb.method = "regularised" if w > 0 and not np.array_equal(out, t) else "as_written"
+            tb.stretches_regularised = n_seg if tb.method == "regularised" else 0
+        elif tb.n_evidence < _MIN_EVIDENCE:
             out = t
         else:
             tb.decided_by = "data"
@@ -564,6 +609,8 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             tb.stretches_regularised = int(sel.sum())
             tb.method = ("regularised" if sel.all() else
                          "as_written" if not sel.any() else "mixed")
+    tb.n_samples = len(t) + int(n_shared_stamps)
+    tb.n_shared_stamps = int(n_shared_stamps)
     if not tb.stretches and len(t) > 1 and period > 0:
         tb.stretches = len(_steady_stretches(t, period)[0])
     if notes is not None:
@@ -636,20 +683,36 @@ def _savgol(x: np.ndarray, window_s: float, polyorder: int, fs: float, deriv: in
     return savgol_filter(x, n, polyorder, deriv=deriv, delta=1.0 / fs, mode="interp")
 
 
-def counter_speed(grid_ns, t_ns, unwrapped, m_per_pulse, cfg: Config):
-    """Speed [m/s] on the grid from an unwrapped count (Savitzky-Golay derivative)."""
+def counter_speed(grid_ns, t_ns, unwrapped, m_per_pulse, cfg: Config, windows_s=None):
+    """Speed [m/s] on the grid from an unwrapped count (Savitzky-Golay derivative).
+
+    With ``windows_s`` (a tuple of window lengths [s]) a list of speeds is returned,
+    one per window, from one interpolation of the count; else one speed over
+    ``cfg.speed_window_s``.
+    """
+    wins = (cfg.speed_window_s,) if windows_s is None else tuple(windows_s)
     ok = np.isfinite(unwrapped)
     if ok.sum() < 2:
-        return np.full(len(grid_ns), np.nan)
+        out = [np.full(len(grid_ns), np.nan) for _ in wins]
+        return out if windows_s is not None else out[0]
     t_first, t_last = t_ns[ok][0], t_ns[ok][-1]
-    # interpolate in float seconds relative to the first grid stamp
-    tg = (grid_ns - grid_ns[0]) * 1e-9
-    ts = (t_ns[ok] - grid_ns[0]) * 1e-9
-    counts = np.interp(tg, ts, unwrapped[ok])
-    v = _savgol(counts, cfg.speed_window_s, cfg.speed_polyorder, cfg.fs_hz, deriv=1)
-    # no speed outside the counter's own record (np.interp holds the end values there)
-    v[(grid_ns < t_first) | (grid_ns > t_last)] = np.nan
-    return v * m_per_pulse
+    # only the grid inside the counter's own record: np.interp would hold the end
+    # values beyond it, and a filter window reaching into held counts reads a false
+    # deceleration at the ends (the Savitzky-Golay fit of mode "interp" covers them)
+    a = int(np.searchsorted(grid_ns, t_first, side="left"))
+    b = int(np.searchsorted(grid_ns, t_last, side="right"))
+    out = []
+    if b - a >= 2:
+        # interpolate in float seconds relative to the first grid stamp
+        tg = (grid_ns[a:b] - grid_ns[0]) * 1e-9
+        ts = (t_ns[ok] - grid_ns[0]) * 1e-9
+        counts = np.interp(tg, ts, unwrapped[ok])
+    for w in wins:
+        v = np.full(len(grid_ns), np.nan)
+        if b - a >= 2:
+            v[a:b] = _savgol(counts, w, cfg.speed_polyorder, cfg.fs_hz, deriv=1) * m_per_pulse
+        out.append(v)
+    return out if windows_s is not None else out[0]
 
 
 def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int]:
@@ -746,10 +809,11 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
     time_base = {}
     tc, time_base["counters.log"] = decide_time_base(
         tc, [cnt.values["wheel_pulses"][ic], cnt.values["cor_pulses"][ic]], "counters.log",
-        cfg.stamp_window_s)
+        cfg.stamp_window_s, n_shared_stamps=len(cnt) - len(tc))
     tw, cw = unwrap_counter(tc, cnt.values["wheel_pulses"][ic], calib.wheel_m_per_pulse,
                             max_v * 1.5, notes, "counters.log wheel_pulses")
-    v_wheel = counter_speed(grid, tw, cw, calib.wheel_m_per_pulse, cfg)
+    v_wheel, v_wheel_peak = counter_speed(grid, tw, cw, calib.wheel_m_per_pulse, cfg,
+                                          (cfg.speed_window_s, cfg.peak_speed_window_s))
     tcor, ccor = unwrap_counter(tc, cnt.values["cor_pulses"][ic], 1.0 / calib.cor_pulses_per_m,
                                 max_v, notes, "counters.log cor_pulses")
     v_cor = counter_speed(grid, tcor, ccor, 1.0 / calib.cor_pulses_per_m, cfg)
@@ -758,7 +822,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
     tacho = logs["tacho"]
     it, tt = clean_stamps(tacho, notes)
     tt, time_base["tacho.log"] = decide_time_base(
-        tt, [tacho.values["train_pulses"][it]], "tacho.log", cfg.stamp_window_s)
+        tt, [tacho.values["train_pulses"][it]], "tacho.log", cfg.stamp_window_s,
+        n_shared_stamps=len(tacho) - len(tt))
     ttr, ctr = unwrap_counter(tt, tacho.values["train_pulses"][it], calib.train_m_per_pulse,
                               max_v, notes, "tacho.log train_pulses")
     v_train = counter_speed(grid, ttr, ctr, calib.train_m_per_pulse, cfg)
@@ -781,6 +846,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
 
     with np.errstate(invalid="ignore", divide="ignore"):
         slip = np.where(v_train > 1.0, 100.0 * (v_wheel - v_train) / v_train, np.nan)
+        slip_peak = np.where(v_train > 1.0, 100.0 * (v_wheel_peak - v_train) / v_train, np.nan)
+    del v_wheel_peak
 
     # Fz zero from wheel-up stretches, then filters
     fz_med = median_filter(forces["fz"], size=int(0.05 * fs) | 1, mode="nearest")
@@ -822,7 +889,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
 
     return SyncedRun(spec, t0, fs, fx, fy, fz, fx_unf, saturated, gap, v_train, v_wheel,
                      v_cor, slip, distance, position, frames, notes, centres, fx_up_zero,
-                     time_base=time_base)
+                     time_base=time_base, slip_peak_pct=slip_peak)
 
 
 def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Position:

@@ -368,11 +368,14 @@ def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None
     if runs is not None and (runs["status"] != "ok").any():
         bad = runs[runs["status"] != "ok"][["night", "run", "error"]]
         parts += ["<h2>Failed runs</h2>", _table(bad)]
-    if runs is not None and "warnings" in runs and (runs["warnings"].fillna("") != "").any():
-        w = runs[runs["warnings"].fillna("") != ""]
+    warned = (runs["warnings"].map(lambda x: isinstance(x, str) and x != "")
+              if runs is not None and "warnings" in runs else None)
+    if warned is not None and warned.any():
+        w = runs[warned]
         items = "".join(
-            f"<li><b>{html.escape(str(r.night))}/{html.escape(str(r.run))}</b>: "
-            + "<br>".join(html.escape(x) for x in str(r.warnings).split(" | ")) + "</li>"
+            f"<li><b>{html.escape(str(r.night))}/{html.escape(str(r.run))}</b><ul>"
+            + "".join(f"<li>{html.escape(x)}</li>" for x in str(r.warnings).split(" | "))
+            + "</ul></li>"
             for r in w.itertuples())
         parts += ["<h2 class='warn'>Warnings: runs that look wrong</h2>",
                   f"<ul class='warn'>{items}</ul>"]

@@ -51,6 +51,8 @@ def test_each_reality_is_handled(tmp_path, reality):
     assert fig["false_valid"] == 0, fig
     assert fig["found_valid_fraction"] >= 0.98, fig
     assert fig["cof_err_p95"] <= 0.01, fig
+    assert fig["slip_err_p95"] <= 0.3, fig
+    assert fig["wrong_reason"] == 0, fig["wrong_reason_rows"]
     assert fig["position_err_median_m"] <= 5.0, fig
     reason = EXPECTED_REASON.get(reality)
     if reason:

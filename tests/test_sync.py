@@ -104,3 +104,21 @@ def test_regularise_stamps_recovers_the_sample_instants():
     assert np.max(np.abs(regularise_stamps(clean, 0.5) - clean)) <= 1
     assert np.array_equal(regularise_stamps(stamps, 0.0), stamps)
     assert np.array_equal(regularise_stamps(stamps[:5], 0.5), stamps[:5])
+
+
+def test_counter_speed_is_right_up_to_the_end_of_the_record():
+    """The grid runs on past the counter's last stamp (adcs.log is longer): the speed
+    next to the end comes from the counter's own record, not from counts held there.
+    """
+    from trispec.pipeline.config import Config
+    from trispec.pipeline.sync import counter_speed
+
+    cfg = Config()
+    grid = np.arange(3000) * 1_000_000                     # 3 s at 1 kHz [ns]
+    t = np.arange(5_000_000, 2_800_000_000, 5_000_000)     # counter: 5 ms .. 2.8 s
+    m = 3e-4
+    counts = np.floor(22.0 * t * 1e-9 / m)                 # 22 m/s
+    v = counter_speed(grid, t, counts, m, cfg)
+    inside = (grid >= t[0]) & (grid <= t[-1])
+    assert np.isnan(v[~inside]).all()
+    assert np.nanmax(np.abs(v[inside] - 22.0)) < 0.02 * 22.0

@@ -148,9 +148,13 @@ def test_stamps_unlike_any_recorder_are_named():
     # stamps to 10 ms on a 5 ms log
     us = (np.arange(n) * 5000 // 10000) * 10000
     t = np.unique(T0_NS + us * 1000)
-    _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log")
+    _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log",
+                             n_shared_stamps=n - len(t))
     assert tb.resolution_us == 10000
-    assert any("resolve only 10 ms" in x for x in tb.warnings()), tb.warnings()
+    assert any("50 % of the lines repeat" in x for x in tb.warnings()), tb.warnings()
+    # a clean logger ticking on round 10 ms is not coarse: no warning
+    _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log")
+    assert tb.resolution_us == 10000 and not tb.warnings(), tb.warnings()
     assert stamp_resolution_ns(t) == 10_000_000
 
 

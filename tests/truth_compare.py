@@ -78,8 +78,20 @@ def metrics(m: pd.DataFrame) -> dict:
     has = both & m["lat_det"].notna()
     _, _, dist = g.inv(m.loc[has, "lon"].to_numpy(), m.loc[has, "lat"].to_numpy(),
                        m.loc[has, "lon_det"].to_numpy(), m.loc[has, "lat_det"].to_numpy())
+    serr = (m.loc[both, "slip_max_pct_det"] - m.loc[both, "slip_max_pct"]).abs()
+    # the reason given must be the reason that applies: the truth gives the one that
+    # applies first in the pipeline's own precedence (trispec.pipeline.cycles.REASON_ORDER)
+    rej = m["matched"] & ~exp_valid & ~det_valid
+    given = m.loc[rej, "reject_reason_det"].fillna("").astype(str).str.split(";").str[0]
+    wrong = rej.copy()
+    wrong.loc[rej] = given.to_numpy() != m.loc[rej, "expected_reason"].to_numpy()
     return {
         "n_truth": len(m), "n_expected_valid": int(exp_valid.sum()),
+        "slip_err_p95": float(np.percentile(serr, 95)) if len(serr) else np.nan,
+        "wrong_reason": int(wrong.sum()),
+        "wrong_reason_rows": [f"{r.night}/{r.run}/{r.cycle_index}: {r.expected_reason} "
+                              f"given as {r.reject_reason_det}"
+                              for r in m[wrong].itertuples()],
         "found_valid_fraction": float(found_valid), "false_valid": false_valid,
         "cof_err_p95": float(np.percentile(err, 95)) if len(err) else np.nan,
         "class_ok_fraction": float(cls_ok) if away.any() else np.nan,
