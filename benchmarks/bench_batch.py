@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from trispec.pipeline.config import Config
-from trispec.pipeline.runner import run_campaign
+from trispec.process import process_campaign as run_campaign
 from trispec.simulator import SimConfig, simulate_campaign
 
 
@@ -42,7 +42,7 @@ def main(argv=None):
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        client.run(lambda: __import__("trispec.pipeline.runner"))  # warm imports
+        client.run(lambda: __import__("trispec.process"))  # warm imports
         t = time.perf_counter()
         run_campaign(sim.campaign_dir, work / "cluster", Config(), skip=skip, scheduler=client)
         timings["2-worker LocalCluster"] = time.perf_counter() - t

@@ -31,7 +31,7 @@ import numpy as np
 def main(duration_s: float = 120.0, seed: int = 7) -> None:
     from trispec.ingest.campaign import discover_campaign
     from trispec.pipeline.config import Config
-    from trispec.pipeline.runner import process_run
+    from trispec.pipeline.run import process_run
     from trispec.reports.clips import write_run_clips
     from trispec.reports.pictures import CurvePainter
     from trispec.simulator import SimConfig, simulate_campaign

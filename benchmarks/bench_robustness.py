@@ -26,7 +26,7 @@ from click.testing import CliRunner
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from trispec.pipeline.cli import cli  # noqa: E402
+from trispec.cli import cli  # noqa: E402
 from trispec.simulator import simulate_campaign  # noqa: E402
 from trispec.simulator.matrix import case_names, robustness_config  # noqa: E402
 from truth_compare import match, metrics  # noqa: E402

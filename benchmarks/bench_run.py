@@ -69,7 +69,7 @@ def peak_rss_of_run(campaign: Path, out: Path) -> tuple[float, float]:
     """
     code = (
         "import sys, time\n"
-        "from trispec.pipeline.runner import run_campaign\n"
+        "from trispec.process import process_campaign as run_campaign\n"
         "t=time.perf_counter(); run_campaign(sys.argv[1], sys.argv[2], skip={'rheology'})\n"
         "hwm=[l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]\n"
         "print(time.perf_counter()-t, int(hwm)/1024)\n")
@@ -100,7 +100,7 @@ def main(argv=None):
     rows = plain_read(run_dir)
     t_read = time.perf_counter() - t
 
-    from trispec.pipeline.runner import run_campaign
+    from trispec.process import process_campaign as run_campaign
 
     t = time.perf_counter()
     res = run_campaign(camp1, work / "out_h1", skip={"rheology"})
@@ -111,12 +111,15 @@ def main(argv=None):
     import pandas as pd
 
     from trispec.ingest.calibration import load_calibration
-    from trispec.pipeline.rheology import rheology_stage
+    from trispec.pipeline.rheology import rheology_table, tsv_curve_loader
     from trispec.reports.classifier import read_classifier
 
     df = read_classifier(work / "out_h1" / "classifier.csv")
     t = time.perf_counter()
-    rh = rheology_stage(work / "out_h1", df, None, load_calibration(camp1 / "calibration.toml"))
+    rep = work / "out_h1" / "representative_fits.csv"
+    rh = rheology_table(df, tsv_curve_loader(work / "out_h1"),
+                        load_calibration(camp1 / "calibration.toml"),
+                        representative_fits=pd.read_csv(rep) if rep.exists() else None)
     t_rh = time.perf_counter() - t
     n_rh = int((pd.Series(rh["kind"]) == "curve").sum()) if len(rh) else 0
 

@@ -14,6 +14,8 @@ import re
 import tomllib
 from pathlib import Path
 
+from .errors import FileProblem
+
 #: Required keys: (table, key) -> description.  Units are in the key names.
 REQUIRED_KEYS: dict[tuple[str, str], str] = {
     ("force", "fx_newton_per_volt"): "gain of the longitudinal force channel [N/V]",
@@ -30,16 +32,8 @@ REQUIRED_KEYS: dict[tuple[str, str], str] = {
     ("material", "poisson_ratio"): "Poisson's ratio of the steel [-]",
 }
 
-
-class CalibrationError(Exception):
+class CalibrationError(FileProblem):
     """A calibration file is missing, unreadable or incomplete."""
-
-    def __init__(self, path, line, message):
-        self.path = Path(path)
-        self.line = line
-        self.message = message
-        where = f"{self.path}" + (f", line {line}" if line else "")
-        super().__init__(f"{where}: {message}")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -37,6 +37,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from .errors import FileProblem
+
 #: Columns after ``utc`` of each log kind, in the order of old (headerless) firmware,
 #: with their value kind: ``float``, ``uint32`` (wrapping counters), ``int`` or
 #: ``float_or_empty`` (RD fields, empty while there is no GPS fix).
@@ -68,15 +70,8 @@ _BLOCK_BYTES = 32 * 1024 * 1024
 _MAX_EXAMPLES = 20
 
 
-class LogError(Exception):
+class LogError(FileProblem):
     """A log could not be used at all.  ``path`` and ``line`` locate the problem."""
-
-    def __init__(self, path, line, message):
-        self.path = Path(path)
-        self.line = line
-        self.message = message
-        where = f"{self.path}" + (f", line {line}" if line else "")
-        super().__init__(f"{where}: {message}")
 
 
 class LogFormatError(LogError):

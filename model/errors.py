@@ -15,8 +15,8 @@ class ConvergenceError(RuntimeError):
     """An iterative model solve (root find, fixed point) did not converge."""
 
 
-def check_option(name: str, value, allowed) -> None:
-    """Raise :class:`ModelInputError` unless ``value`` is one of ``allowed``.
+def check_option(name: str, value, allowed, error: type = ModelInputError) -> None:
+    """Raise ``error`` unless ``value`` is one of ``allowed``: the one "Invalid value" message.
 
     Parameters
     ----------
@@ -26,10 +26,12 @@ def check_option(name: str, value, allowed) -> None:
         The value given.
     allowed : iterable
         The allowed values.
+    error : type, default ModelInputError
+        The exception class to raise (a subclass of ``ValueError``).
     """
     allowed = tuple(allowed)
     if value not in allowed:
-        raise ModelInputError(
+        raise error(
             f"Invalid value for the {name!r} parameter. Allowed values are "
             f"{', '.join(repr(a) for a in allowed)}, but got {value!r} instead."
         )

@@ -7,6 +7,10 @@ system directly::
     tribo_system("table_3_1")                                  # the reference system
     tribo_system("table_3_1", **LUBRICANTS["hvi160"], **CONTACTS["two_disk_350n"])
 
+The measuring wheel of the TriSpec tribometer on the rail, with its nominal load, is
+one named set, :data:`TRISPEC_WHEEL` (a :class:`MeasuringWheel`); the wheel
+geometries of Table 5.1 are :data:`TABLE_5_1`.
+
 Only :data:`SYSTEMS` are complete.  :data:`LUBRICANTS`, :data:`CONTACTS`,
 :data:`LAYERS` and :data:`THERMAL` hold what the thesis tables give and nothing
 invented; what a table leaves open has to come from another set (the roughness, for
@@ -22,9 +26,86 @@ from the set they are combined with).
 from __future__ import annotations
 
 import copy
+import math
+from dataclasses import asdict, dataclass
 from types import MappingProxyType
 
 from trispec.model.errors import ModelInputError
+from trispec.model.mixed import TriboSystem
+
+
+@dataclass(frozen=True)
+class MeasuringWheel:
+    """A measuring wheel on the rail, with the steel of both and the nominal load (SI).
+
+    The field names are those of ``trispec.ingest.calibration.Calibration``, so a
+    wheel stands in for a calibration wherever only the contact geometry is read
+    (``trispec.model.layer.measuring_contact(TRISPEC_WHEEL)``).
+
+    Attributes
+    ----------
+    wheel_diameter_m : float
+        Measuring wheel diameter ``D = 2 R_wx`` [m].
+    wheel_profile_radius_m : float
+        Crown radius of the wheel across the rail ``R_wy`` [m].
+    rail_profile_radius_m : float
+        Crown radius of the rail head ``R_ry`` [m] (the rail is flat along x).
+    youngs_modulus_pa : float
+        Young's modulus ``E`` of wheel and rail steel [Pa].
+    poisson_ratio : float
+        Poisson's ratio ``nu`` of the steel [-].
+    normal_load : float
+        Nominal normal load ``F_N`` [N] (the air-cylinder set point).
+    source : str
+        Where the values are quoted from.
+    """
+
+    wheel_diameter_m: float
+    wheel_profile_radius_m: float
+    rail_profile_radius_m: float
+    youngs_modulus_pa: float
+    poisson_ratio: float
+    normal_load: float
+    source: str = ""
+
+    def geometry(self) -> dict:
+        """The five calibration keys of the contact (no load, no source) as a ``dict``."""
+        g = asdict(self)
+        del g["normal_load"], g["source"]
+        return g
+
+
+TRISPEC_WHEEL = MeasuringWheel(
+    wheel_diameter_m=0.100,  # D = 100 mm (R_wx = 50 mm)
+    wheel_profile_radius_m=0.050,  # R_wy = 50 mm
+    rail_profile_radius_m=0.300,  # rail head crown 300 mm (UIC60 centre)
+    youngs_modulus_pa=2.1e11,  # E = 210 GPa, wheel and rail steel
+    poisson_ratio=0.3,  # nu
+    normal_load=1200.0,  # F_N = 1.2 kN
+    source="Table 5.1 row 6 and section 6.1.2: measuring wheel R_wx = R_wy = 50 mm on a "
+    "rail crown of 300 mm, steel E = 210 GPa, nu = 0.3, F_N = 1.2 kN (p_m about "
+    "750 MPa; the loads of Fig. 6.3-6.7)",
+)
+"""The TriSpec measuring wheel on the rail at its nominal 1.2 kN (Table 5.1, section 6).
+
+The contact it gives (``trispec.model.layer.measuring_contact()``) has ``p_m`` =
+754 MPa (Table 5.1: 750 MPa).  Every default "thesis wheel" geometry and the nominal
+load of the rheology inversion, the simulator's rheology layers and the CLI come from
+here.
+"""
+
+#: Table 5.1: wheel geometries ``(R_wx [m], R_wy [m], F_N [N])`` with the load that
+#: keeps ``p_m`` at 750 MPa on the rail crown of 300 mm; row 1 is the full-size wheel,
+#: row 6 the measuring wheel (at the 1183 N of the table, :data:`TRISPEC_WHEEL` runs at
+#: its nominal 1.2 kN).
+TABLE_5_1 = (
+    (0.475, math.inf, 77500.0),
+    (0.200, 0.300, 16500.0),
+    (0.200, 0.100, 7630.0),
+    (0.050, 0.300, 3736.0),
+    (0.050, 0.100, 2047.0),
+    (0.050, 0.050, 1183.0),
+)
 
 #: Complete tribo-systems.
 SYSTEMS = MappingProxyType(
@@ -172,9 +253,14 @@ CONTACTS = MappingProxyType(
                 "on a "
                 "rail crown of 300 mm (flat in x), F_N = 1.2 kN (Fig. 6.3-6.7); "
                 "R_y = 1/(1/50 + 1/300) mm",
-                "radius_x": 50e-3,
-                "radius_y": 1.0 / (1.0 / 50e-3 + 1.0 / 300e-3),
-                "normal_load": 1200.0,
+                # the combined radii of TRISPEC_WHEEL (Eq. E.15, rail flat in x)
+                "radius_x": TRISPEC_WHEEL.wheel_diameter_m / 2.0,
+                "radius_y": 1.0
+                / (
+                    1.0 / TRISPEC_WHEEL.wheel_profile_radius_m
+                    + 1.0 / TRISPEC_WHEEL.rail_profile_radius_m
+                ),
+                "normal_load": TRISPEC_WHEEL.normal_load,
             }
         ),
     }
@@ -309,6 +395,41 @@ LAYER_ONLY_KEYS = (
 )
 
 
+def merge_parameter_sets(*sets) -> dict:
+    """Merge named sets and mappings, later ones winning, into one plain ``dict``.
+
+    Parameters
+    ----------
+    *sets : str or mapping
+        Names of :data:`SYSTEMS`, :data:`LUBRICANTS`, :data:`CONTACTS`, :data:`LAYERS`,
+        :data:`THERMAL`, or mappings of the same keys, applied in order.
+
+    Returns
+    -------
+    dict
+        A copy, without the :data:`LAYER_ONLY_KEYS` (``source`` is that of the last
+        set giving one).  It builds a system with
+        ``TriboSystem.from_mapping`` once it is complete.
+
+    Raises
+    ------
+    ModelInputError
+        For an unknown name.
+
+    Examples
+    --------
+    >>> p = merge_parameter_sets("table_3_1", "table_6_4_ref", {"normal_load": 1200.0})
+    >>> p["eyring_stress"], p["normal_load"], "shear_modulus" in p
+    (18500000.0, 1200.0, False)
+    """
+    p: dict = {}
+    for s in sets:
+        p.update(parameter_set(s) if isinstance(s, str) else _thaw(MappingProxyType(dict(s))))
+    for k in LAYER_ONLY_KEYS:
+        p.pop(k, None)
+    return p
+
+
 def tribo_system(name: str = "table_3_1", *sets, **overrides):
     """Build a :class:`~trispec.model.mixed.TriboSystem` from a complete named set.
 
@@ -338,16 +459,11 @@ def tribo_system(name: str = "table_3_1", *sets, **overrides):
     >>> sy.viscosity, sy.normal_load
     (0.293, 350.0)
     """
-    from trispec.model.mixed import TriboSystem
-
     if name not in SYSTEMS:
         raise ModelInputError(
             f"Invalid system {name!r}. Allowed values are {', '.join(sorted(SYSTEMS))}; "
             "combine them with LUBRICANTS, CONTACTS and LAYERS as further sets."
         )
-    p = parameter_set(name)
-    for s in (*sets, overrides):
-        p.update(parameter_set(s) if isinstance(s, str) else _thaw(MappingProxyType(dict(s))))
-    for k in (*LAYER_ONLY_KEYS, "source"):
-        p.pop(k, None)
+    p = merge_parameter_sets(name, *sets, overrides)
+    p.pop("source", None)
     return TriboSystem.from_mapping(p)

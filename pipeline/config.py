@@ -12,6 +12,61 @@ import dataclasses
 import tomllib
 from pathlib import Path
 
+from ..model.errors import check_option
+from .fit import FitConfig
+from .representative import RepresentativeConfig
+from .rheology.invert import CHOICES as RHEOLOGY_MODELS
+from .rheology.prepare import MIN_SLIP_PCT
+from .stats import HIGH_LIMIT, LOW_LIMIT
+
+
+@dataclasses.dataclass(frozen=True)
+class RheologyConfig:
+    """Settings of the rheology stage (``rheology.csv``, thesis chapter 6).
+
+    Attributes
+    ----------
+    model : {'auto', 'bl', 'eyring', 'maxwell'}
+        The layer model fitted to each curve (``auto``: chosen per curve, see
+        :mod:`trispec.pipeline.rheology.select`).
+    min_slip_pct : float
+        Slips below this [%] are left out of the inversion (the force filter shapes
+        the start of a curve).
+
+    The model-choice thresholds stay constants of
+    :mod:`trispec.pipeline.rheology.select` (they are part of the method).
+    """
+
+    model: str = "auto"
+    min_slip_pct: float = MIN_SLIP_PCT
+
+    def __post_init__(self):
+        check_option("model", self.model, RHEOLOGY_MODELS, ValueError)
+        if not self.min_slip_pct >= 0:
+            raise ValueError(f"Invalid min_slip_pct {self.min_slip_pct!r}: it must be >= 0.")
+
+
+@dataclasses.dataclass(frozen=True)
+class ClassLimits:
+    """COF limits of the friction classes (thesis Table 5.3).
+
+    Attributes
+    ----------
+    low : float
+        Upper limit of ``low`` (0.07: braking from 140 km/h to standstill within the
+        signal distance).
+    high : float
+        Lower limit of ``high`` (0.15: the value NS timetables assume).
+    """
+
+    low: float = LOW_LIMIT
+    high: float = HIGH_LIMIT
+
+    def __post_init__(self):
+        if not (0 < self.low < self.high):
+            raise ValueError(f"Invalid class limits low={self.low!r}, high={self.high!r}: "
+                             "they must satisfy 0 < low < high.")
+
 
 @dataclasses.dataclass(frozen=True)
 class Config:
@@ -97,6 +152,18 @@ class Config:
         Savitzky-Golay window for the RD positions (polyorder 2) within fixes.
     max_bad_line_fraction : 0.05
         A run whose required logs refuse more than this fraction of lines fails.
+
+    Sections (TOML tables of the same name)
+    ---------------------------------------
+    fit : FitConfig
+        The Eq. 5.2 batch fit (:class:`trispec.pipeline.fit.FitConfig`), ``[fit]``.
+    representative : RepresentativeConfig
+        The representative curves (:class:`trispec.pipeline.representative.
+        RepresentativeConfig`), ``[representative]``.
+    classes : ClassLimits
+        The COF limits of the friction classes (thesis Table 5.3), ``[classes]``.
+    rheology : RheologyConfig
+        The rheology stage, ``[rheology]``.
     """
 
     fs_hz: float = 1000.0
@@ -126,8 +193,17 @@ class Config:
     gps_bridge_max_m: float = 3000.0
     gps_smooth_s: float = 1.0
     max_bad_line_fraction: float = 0.05
+    fit: FitConfig = dataclasses.field(default_factory=FitConfig)
+    representative: RepresentativeConfig = dataclasses.field(
+        default_factory=RepresentativeConfig)
+    classes: ClassLimits = dataclasses.field(default_factory=lambda: ClassLimits())
+    rheology: RheologyConfig = dataclasses.field(default_factory=lambda: RheologyConfig())
 
     def __post_init__(self):
+        for name in _POSITIVE:
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+                raise ValueError(f"Invalid {name} {v!r}: it must be a number > 0.")
         w = self.stamp_window_s
         ok = w == "auto" or (isinstance(w, (int, float)) and not isinstance(w, bool)
                              and w >= 0 and w == w)
@@ -137,16 +213,60 @@ class Config:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Config":
-        """Defaults overridden by the keys of a flat TOML file."""
+        """Defaults overridden by a TOML file: top-level keys, and the sections
+        ``[fit]``, ``[representative]``, ``[classes]``, ``[rheology]`` with the keys of
+        their class.
+
+        Raises ``ValueError`` naming the file and the unknown key or bad value.
+        """
         with open(path, "rb") as fh:
             doc = tomllib.load(fh)
+        return cls.from_dict(doc, where=str(path))
+
+    @classmethod
+    def from_dict(cls, doc: dict, where: str = "configuration") -> "Config":
+        """Defaults overridden by a (nested) mapping, as :meth:`from_toml` reads it."""
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(doc) - names)
         if unknown:
-            raise ValueError(f"{path}: unknown configuration keys {unknown}. "
+            raise ValueError(f"{where}: unknown configuration keys {unknown}. "
                              f"Allowed keys are {sorted(names)}.")
-        return cls(**doc)
+        values = dict(doc)
+        for section, kind in _SECTIONS.items():
+            if section not in values:
+                continue
+            sub = values[section]
+            if not isinstance(sub, dict):
+                raise ValueError(f"{where}: [{section}] must be a table of "
+                                 f"{kind.__name__} keys, got {sub!r}.")
+            allowed = {f.name: f for f in dataclasses.fields(kind)}
+            bad = sorted(set(sub) - set(allowed))
+            if bad:
+                raise ValueError(f"{where}: unknown keys {bad} in [{section}]. Allowed keys "
+                                 f"are {sorted(allowed)}.")
+            conv = {k: tuple(v) if isinstance(v, list) else v for k, v in sub.items()}
+            try:
+                values[section] = dataclasses.replace(kind(), **conv)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"{where}: [{section}]: {exc}") from None
+        try:
+            return cls(**values)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{where}: {exc}") from None
 
     def as_dict(self) -> dict:
         """Plain dictionary for provenance records."""
         return dataclasses.asdict(self)
+
+
+#: Settings that must be numbers > 0 (a zero rate or window cannot be processed).
+_POSITIVE = ("fs_hz", "force_window_s", "speed_window_s", "peak_speed_window_s",
+             "despike_size", "despike_threshold", "max_interp_gap_s", "saturation_voltage_v",
+             "min_saturated_s", "wheel_down_fraction", "max_train_speed_kmh", "cor_tolerance",
+             "slip_hysteresis_pct", "min_slip_max_pct", "half_duration_tolerance",
+             "half_slip_band_pct", "zero_window_s", "signals_hz", "tsv_decimation",
+             "gps_bridge_max_m", "gps_smooth_s", "max_bad_line_fraction")
+
+#: The nested sections of :class:`Config` and their classes.
+_SECTIONS = {"fit": FitConfig, "representative": RepresentativeConfig,
+             "classes": ClassLimits, "rheology": RheologyConfig}

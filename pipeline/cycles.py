@@ -44,11 +44,12 @@ import dataclasses
 import numpy as np
 
 from .config import Config
+from .stats import classify_cof
+from .reasons import REASONS
 from .sync import SyncedRun, rd_to_wgs84, wheel_down_level
 
-#: Order in which reasons are listed when a cycle has several.
-REASON_ORDER = ("incomplete", "data_gap", "wheel_lifted", "too_slow", "speed_unreliable",
-                "force_saturated", "slip_too_small", "not_monotonic")
+#: Order in which reasons are listed when a cycle has several (``reasons.REASONS``).
+REASON_ORDER = tuple(REASONS)
 
 
 @dataclasses.dataclass
@@ -328,7 +329,26 @@ def _pairs(exc, fs):
     return pairs
 
 
-def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
+@dataclasses.dataclass
+class CycleCut:
+    """What :func:`cut_cycles` found in a run (the run itself is left as it was).
+
+    Attributes
+    ----------
+    cycles : list of Cycle
+        The detected cycles, checked, in time order.
+    fx_zero_n : ndarray
+        The Fx amplifier zero on the run's grid [N] (:func:`fx_zero_drift`).
+    wheel_down : ndarray of bool
+        The wheel-down mask on the run's grid (:func:`wheel_down_mask`).
+    """
+
+    cycles: list
+    fx_zero_n: np.ndarray
+    wheel_down: np.ndarray
+
+
+def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
     """Detect, correct and check the measuring cycles of a synchronised run."""
     fs = cfg.fs_hz
     n = len(run)
@@ -338,8 +358,6 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
 
     pairs = _pairs(exc, fs)
     fx_zero = fx_zero_drift(run, pairs, wheel_down, cfg)
-    run.fx_zero_n = fx_zero
-    run.wheel_down = wheel_down
     fx = run.fx_n
 
     # durations of complete halves -> run median (the programme's 2 x step_s)
@@ -468,15 +486,9 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> list[Cycle]:
             if b.start < end(a) - 0.05 * fs:
                 flag(a)
                 flag(b)
-    return cycles
+    return CycleCut(cycles, fx_zero, wheel_down)
 
 
-def friction_class(cof_half_slip) -> np.ndarray:
-    """Thesis Table 5.3: ``low`` (< 0.07), ``medium`` (0.07 .. 0.15), ``high`` (> 0.15)."""
-    c = np.asarray(cof_half_slip, dtype=float)
-    out = np.where(c < 0.07, "low", np.where(c > 0.15, "high", "medium")).astype(object)
-    out[~np.isfinite(c)] = ""
-    return out
 
 
 def _iso(ns: int) -> str:
@@ -518,7 +530,7 @@ def _row(run: SyncedRun, cfg, seq, lo, hi, start, stop, slip_max, cof_half, reas
         "slip_min_pct": float(np.nanmin(run.slip_pct[i0:i1 + 1]))
         if np.isfinite(run.slip_pct[i0:i1 + 1]).any() else np.nan,
         "cof_half_slip": cof_half,
-        "friction_class": friction_class([cof_half])[0],
+        "friction_class": str(classify_cof([cof_half], cfg.classes.low, cfg.classes.high)[0]),
         "valid": not reasons,
         "reject_reason": ";".join(reasons),
     }

@@ -3,9 +3,9 @@
 Two kinds of evidence are checked after a run is cut into cycles:
 
 * **Stamps unlike any recorder we know** (:meth:`trispec.pipeline.sync.TimeBase.warnings`):
-  stamps coarser than half the sampling step, sampling steps that scatter by more than a
-  quarter of the step, or pulse counts that do not fit their stamps under either time
-  base.
+  lines sharing stamps, sampling steps that scatter although the counts do not follow
+  them, pulse counts that do not fit their stamps under the time base used, or more
+  than 1 % of the samples dropped as stamp outliers.
 * **One reason rejecting an unusual share of the run's cycles**: more than
   ``SHARE`` (30 %) of at least ``MIN_CYCLES`` (3) detected cycles.  ``incomplete`` is
   exempt (it marks the cycles cut by START and STOP, a third of a three-cycle run).

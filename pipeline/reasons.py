@@ -9,6 +9,7 @@ A cycle without a position (no GPS fix and no odometer bridge) stays valid: its
 
 from __future__ import annotations
 
+#: Code -> meaning, in order of precedence: the order ``reject_reason`` lists them in.
 REASONS: dict[str, str] = {
     "incomplete": "the cycle is cut by the start or end of the run, or a step is missing",
     "data_gap": "a force or speed log has a gap longer than the allowed interpolation span",

@@ -30,14 +30,15 @@ class StatsInputError(ValueError):
     """The classifier table lacks a column the statistic needs."""
 
 
-def classify_cof(cof_half_slip) -> np.ndarray:
+def classify_cof(cof_half_slip, low: float = LOW_LIMIT, high: float = HIGH_LIMIT) -> np.ndarray:
     """Friction class of Table 5.3 from the COF at half the maximum slip.
 
-    ``low`` below 0.07, ``high`` above 0.15, ``medium`` in between (both limits
-    included); NaN gives an empty string.
+    ``low`` below ``low`` (0.07), ``high`` above ``high`` (0.15), ``medium`` in
+    between (both limits included); NaN gives an empty string.  The one place the
+    class limits are applied (``Config.classes`` may move them).
     """
     f = np.asarray(cof_half_slip, dtype=float)
-    out = np.where(f < LOW_LIMIT, "low", np.where(f > HIGH_LIMIT, "high", "medium"))
+    out = np.where(f < low, "low", np.where(f > high, "high", "medium"))
     return np.where(np.isfinite(f), out, "")
 
 
@@ -49,13 +50,32 @@ def _require(df: pd.DataFrame, columns: Sequence[str], what: str) -> None:
         )
 
 
+_TRUE_TEXT = ("true", "1", "yes")
+
+
+def is_true(value) -> bool:
+    """The one reading of a ``valid`` cell: True for ``True``, 1 and the text ``true``.
+
+    Text is read case-insensitively (``true``, ``1``, ``yes``); ``false``, empty
+    text, None and NaN are False.  (``bool("false")`` would be True: never use it.)
+    """
+    if isinstance(value, str):
+        return value.strip().lower() in _TRUE_TEXT
+    if value is None:
+        return False
+    try:
+        return bool(value == 1 or value is True)
+    except (TypeError, ValueError):
+        return False
+
+
 def valid_mask(classifier: pd.DataFrame) -> np.ndarray:
-    """Boolean mask of the valid rows (bool column or CSV text ``true``/``false``)."""
+    """Boolean mask of the valid rows (:func:`is_true` of every ``valid`` cell)."""
     _require(classifier, ["valid"], "valid_mask")
     v = classifier["valid"]
     if v.dtype == bool:
         return v.to_numpy()
-    return v.astype(str).str.strip().str.lower().isin(["true", "1", "yes"]).to_numpy()
+    return np.fromiter((is_true(x) for x in v), dtype=bool, count=len(v))
 
 
 def _valid_with_class(classifier: pd.DataFrame) -> pd.DataFrame:

@@ -176,8 +176,6 @@ class SyncedRun:
     notes: list
     fx_up_zero_index: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     fx_up_zero_n: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
-    fx_zero_n: np.ndarray | None = None
-    wheel_down: np.ndarray | None = None
     time_base: dict = dataclasses.field(default_factory=dict)
     slip_peak_pct: np.ndarray | None = None
 
@@ -283,6 +281,17 @@ _MIN_EVIDENCE = 50
 #: the quantisation of the count, +-1 pulse, hides timing errors).
 _MIN_PULSES = 20.0
 
+#: Length of the blocks a steady stretch is cut into for the decision [s]: a logger
+#: that changes mid-stretch (a new logger behind the same file) is decided per block.
+_DECISION_BLOCK_S = 5.0
+
+#: A sample whose count lies further than this from the line through its neighbours
+#: (in time, and at least ``_OUTLIER_MIN_PULSES``), under the time base chosen, has a
+#: stamp that is off on its own (a late read among good ones): it is dropped.
+_OUTLIER_MIN_S = 100e-6
+_OUTLIER_FACTOR = 8.0
+_OUTLIER_MIN_PULSES = 3.0
+
 
 @dataclasses.dataclass
 class TimeBase:
@@ -310,10 +319,15 @@ class TimeBase:
         under each time base [us]: how far each count lies, in time, from the line
         through its two neighbours.  Quantisation floor a few us at speed; NaN without
         evidence.
-    stretches : int
-        Steady stretches of the log; ``stretches_regularised`` of them regularised.
+    units : int
+        Decision units of the log (steady stretches, cut into blocks of 5 s);
+        ``units_regularised`` of them regularised.
     n_evidence : int
-        Samples that carried evidence (moving fast enough).
+        Residuals that carried evidence (samples moving fast enough, times the number
+        of counters of the log).
+    n_outliers : int
+        Samples dropped because their count contradicted their stamp under the time
+        base chosen (:func:`_stamp_outliers`).
     n_samples, n_shared_stamps : int
         Lines of the log with a stamp, and how many of them repeated the stamp of
         another line (dropped by :func:`clean_stamps`).
@@ -327,9 +341,10 @@ class TimeBase:
     jitter_us: float
     residual_raw_us: float = np.nan
     residual_regularised_us: float = np.nan
-    stretches: int = 0
-    stretches_regularised: int = 0
+    units: int = 0
+    units_regularised: int = 0
     n_evidence: int = 0
+    n_outliers: int = 0
     n_samples: int = 0
     n_shared_stamps: int = 0
 
@@ -353,11 +368,13 @@ class TimeBase:
     def warnings(self) -> list:
         """What about these stamps is unlike any recorder we know (empty if nothing).
 
-        Lines sharing stamps (over 1 %) or stamps coarser than half the step whose
-        steps scatter by the resolution, steps that scatter by more than a quarter of
-        the step and twice the resolution, or counts that stay off their stamps by
-        more than 100 us (and 2 % of the step) under the time base chosen (speeds and
-        slip then carry that error; known recorders leave 1-40 us).
+        Lines sharing a stamp with different values (over 1 %), or stamps coarser than
+        half the step whose steps scatter by the resolution; steps that scatter by more
+        than a quarter of the step and twice the resolution while the counts do not
+        follow them; counts that stay off their stamps by more than 100 us (and 2 % of
+        the step) under the time base used (speeds and slip then carry that error;
+        known recorders leave 1-40 us); more than 1 % of the samples dropped as stamp
+        outliers.
         """
         out = []
         step_us = self.median_interval_ms * 1e3
@@ -366,7 +383,8 @@ class TimeBase:
         shared = self.n_shared_stamps / max(self.n_samples, 1)
         if shared > 0.01:
             out.append(f"{self.log}: {100 * shared:.0f} % of the lines repeat the stamp of "
-                       f"another (stamps resolve {self.resolution_us / 1e3:g} ms, median step "
+                       "another line with other counts (stamps resolve "
+                       f"{self.resolution_us / 1e3:g} ms, median step "
                        f"{self.median_interval_ms:.3f} ms): the stamps are coarser than the "
                        f"sampling and the repeats are dropped; check the logger of {self.log}")
         elif self.resolution_us > 0.5 * step_us and self.jitter_us >= 0.25 * self.resolution_us:
@@ -375,14 +393,17 @@ class TimeBase:
             out.append(f"{self.log}: stamps resolve only {self.resolution_us / 1e3:g} ms, "
                        f"coarser than half the {self.median_interval_ms:.3f} ms sampling step: "
                        "check the logger of " + self.log)
-        if self.jitter_us > 0.25 * step_us and self.jitter_us > 2 * self.resolution_us:
-            # (a scatter of the order of the resolution is the rounding of the stamps)
+        r = self.residual_used_us
+        fits = np.isfinite(r) and r <= max(100.0, 0.02 * step_us)
+        if (self.jitter_us > 0.25 * step_us and self.jitter_us > 2 * self.resolution_us
+                and not fits):
+            # (a scatter of the order of the resolution is the rounding of the stamps;
+            # one the counts follow is irregular sampling with exact stamps: both fine)
             out.append(f"{self.log}: sampling steps scatter by {self.jitter_us:.0f} us about "
                        f"the median {self.median_interval_ms:.3f} ms, unlike a steady logger: "
                        "check the stamps of " + self.log)
-        r = self.residual_used_us
         # known recorders leave the quantisation of the count: 1-40 us at speed
-        if np.isfinite(r) and r > max(100.0, 0.02 * step_us):
+        if np.isfinite(r) and not fits:
             better = ""
             if self.decided_by == "override":
                 alt = (self.residual_raw_us if self.method == "regularised"
@@ -395,6 +416,10 @@ class TimeBase:
                        f"{self.decided_by.replace('_', ' ')} (step "
                        f"{self.median_interval_ms:.3f} ms){better}: speeds and slip carry "
                        "that error; check the stamps of " + self.log)
+        if self.n_outliers > 0.01 * max(self.n_samples, 1):
+            out.append(f"{self.log}: {self.n_outliers} of {self.n_samples} samples dropped "
+                       "because their counts contradict their stamps (stamps off on their "
+                       f"own by more than 100 us): check the logger of {self.log}")
         return out
 
     def summary(self) -> str:
@@ -403,7 +428,7 @@ class TimeBase:
             return "-" if not np.isfinite(x) else f"{x:.0f} us"
         parts = [f"{self.log}: {self.method.replace('_', ' ')}"]
         if self.method == "mixed":
-            parts[0] += f" ({self.stretches_regularised}/{self.stretches} stretches regularised)"
+            parts[0] += f" ({self.units_regularised}/{self.units} blocks regularised)"
         parts.append(f"resolution {self.resolution_us:g} us, median step "
                      f"{self.median_interval_ms:.3f} ms, jitter {us(self.jitter_us)}")
         if np.isfinite(self.residual_raw_us):
@@ -434,7 +459,7 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     return np.concatenate([[0], brk]), np.concatenate([brk, [len(t)]])
 
 
-def count_timing_residual(t_ns: np.ndarray, counts: np.ndarray) -> np.ndarray:
+def count_timing_residual(t_ns: np.ndarray, counts: np.ndarray, pulses: bool = False):
     """Timing residual of a cumulative count under a time base [s], per sample.
 
     For every inner sample, how far in time its count lies from the straight line
@@ -451,22 +476,31 @@ def count_timing_residual(t_ns: np.ndarray, counts: np.ndarray) -> np.ndarray:
     counts : ndarray
         Unwrapped cumulative counts at those stamps [pulses].
 
+    pulses : bool
+        Also return the residual in pulses.
+
     Returns
     -------
     ndarray of float64, length ``len(t_ns)`` (NaN at both ends)
+        The timing residual [s]; with ``pulses``, a tuple (timing [s], pulses).
     """
     t = (np.asarray(t_ns, dtype=np.int64) - int(t_ns[0])) * 1e-9 if len(t_ns) else np.zeros(0)
     c = np.asarray(counts, dtype=np.float64)
     out = np.full(len(t), np.nan)
     if len(t) < 3:
-        return out
+        return (out, out.copy()) if pulses else out
     dl, dr = c[1:-1] - c[:-2], c[2:] - c[1:-1]
     span_t = t[2:] - t[:-2]
     rate = (c[2:] - c[:-2]) / span_t
+    off = c[1:-1] - c[:-2] - rate * (t[1:-1] - t[:-2])      # pulses
     with np.errstate(invalid="ignore", divide="ignore"):
-        e = (c[1:-1] - c[:-2] - rate * (t[1:-1] - t[:-2])) / rate
+        e = off / rate
     ok = (np.minimum(dl, dr) >= _MIN_PULSES) & np.isfinite(e)
     out[1:-1] = np.where(ok, e, np.nan)
+    if pulses:
+        p = np.full(len(t), np.nan)
+        p[1:-1] = np.where(ok, off, np.nan)
+        return out, p
     return out
 
 
@@ -513,6 +547,40 @@ def _unwrapped_for_evidence(counts: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(np.mod(np.diff(c), _WRAP).astype(np.float64))])
 
 
+def _stamp_outliers(t: np.ndarray, counts: list, period_ns: float) -> np.ndarray:
+    """Samples whose stamp is off on its own under the time base ``t`` (bool mask).
+
+    A sample whose count lies, in time, more than ``max(_OUTLIER_MIN_S, _OUTLIER_FACTOR
+    x`` the log's robust residual ``)`` from the line through its neighbours, and more
+    than ``_OUTLIER_MIN_PULSES`` in pulses (beyond the count's quantisation), where that
+    distance is the largest of its neighbourhood (the neighbours of a late stamp are
+    pulled half as far) and below two sample periods (beyond, a counter glitch, which
+    :func:`unwrap_counter` handles).
+    """
+    bad = np.zeros(len(t), bool)
+    for c in counts:
+        cu = _unwrapped_for_evidence(c)
+        e, p = count_timing_residual(t, cu, pulses=True)
+        size = _robust_size(e)
+        if not np.isfinite(size):
+            continue
+        a = np.abs(np.nan_to_num(e, nan=0.0))
+        thr = max(_OUTLIER_MIN_S, _OUTLIER_FACTOR * size)
+        # only where the pulse steps on both sides are plausible: an absurd count (a
+        # glitch) is unwrap_counter's, and its neighbours' lines run through it
+        step = np.diff(cu)
+        sane = step <= 3.0 * max(float(np.percentile(step, 90)), 1.0)
+        both = np.zeros(len(t), bool)
+        both[1:-1] = sane[:-1] & sane[1:]
+        big = (both & (a > thr) & (a < 2e-9 * period_ns)
+               & (np.abs(np.nan_to_num(p)) > _OUTLIER_MIN_PULSES))
+        peak = np.ones(len(t), bool)
+        peak[1:] &= a[1:] >= a[:-1]
+        peak[:-1] &= a[:-1] >= a[1:]
+        bad |= big & peak
+    return bad
+
+
 def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
                      notes: list | None = None,
                      n_shared_stamps: int = 0) -> tuple[np.ndarray, TimeBase]:
@@ -530,16 +598,27 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     itself (hundreds of microseconds).  The regularised stamps win where their
     residual is below ``_REGULARISE_GAIN`` (0.7) of the raw one.
 
-    The choice is made per steady stretch (:func:`_steady_stretches`) with at least
-    ``_MIN_EVIDENCE`` usable samples, else per log; a log without evidence (standing
-    train, fewer than 50 samples more than ``_MIN_PULSES`` apart) keeps its stamps,
-    since with no motion the time base does not change a speed.
+    The choice is made per decision unit, a steady stretch (:func:`_steady_stretches`)
+    or a block of ``_DECISION_BLOCK_S`` (5 s) of it, with at least ``_MIN_EVIDENCE``
+    usable residuals where one base fits clearly better (its residual below 0.7 of
+    the other's); where both fit alike, stamps on 0.1 ms or coarser whose steps vary
+    are regularised (they cannot be exact) and finer ones go as the whole log decides; a log without
+    evidence (standing train, fewer than
+    50 residuals of samples more than ``_MIN_PULSES`` apart) keeps its stamps, since
+    with no motion the time base does not change a speed.  Then single samples whose
+    counts contradict their stamps under the chosen base are dropped
+    (:func:`_stamp_outliers`).
 
-    Where it can fail: a logger whose stamp error is a slow wander (tens of ms over
-    seconds, not sample to sample) looks exact to this test and is kept as written;
-    millisecond stamps of irregular samples are wrong under both bases (the smaller
-    residual wins and :meth:`TimeBase.warnings` says the counts do not fit); pulses
-    counted on a different clock from the stamps' cannot be told apart from either.
+    Where it can fail: a stamp error that wanders slowly (milliseconds over seconds,
+    not sample to sample) is smooth under both bases and stays in the times used
+    (regularisation keeps it in its moving mean); millisecond stamps of irregular
+    samples are wrong under both bases (the smaller residual wins and
+    :meth:`TimeBase.warnings` says the counts do not fit); a constant offset or a
+    drift of one log's clock against another's leaves no trace in its own counts;
+    a steady logger whose stamps scatter by nearly half a period or more, or repeat
+    (a coarse tick), breaks into stretches too short to regularise and is warned
+    about, not repaired; pulses counted on a different clock from the stamps' cannot
+    be told apart from either.
 
     Parameters
     ----------
@@ -560,7 +639,11 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     Returns
     -------
     t_out : ndarray of int64
-        The sample times to use, sorted and unique.
+        The sample times to use, sorted and unique (outliers left out).
+    keep : ndarray of bool
+        Which of the input samples ``t_out`` holds: a sample whose stamp is off on its
+        own (a late read among good ones, :func:`_stamp_outliers`) is dropped, since
+        its count would put a spike into the speed.
     time_base : TimeBase
     """
     t = np.asarray(t_ns, dtype=np.int64)
@@ -580,8 +663,13 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
         # the data contradict it
         t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S)
         starts, ends = _steady_stretches(t, period)
-        n_seg = len(starts)
-        seg = np.repeat(np.arange(n_seg), ends - starts)
+        # decision units: the steady stretches cut into blocks of _DECISION_BLOCK_S
+        k = np.arange(len(t)) - np.repeat(starts, ends - starts)
+        block = max(4 * _MIN_EVIDENCE, int(round(_DECISION_BLOCK_S * 1e9 / period)))
+        unit = np.repeat(np.arange(len(starts)), ends - starts) * (len(t) // block + 2) \
+            + k // block
+        _, seg = np.unique(unit, return_inverse=True)
+        n_seg = int(seg.max()) + 1
         e_raw = np.concatenate([count_timing_residual(t, _unwrapped_for_evidence(c))
                                 for c in counts])
         e_reg = np.concatenate([count_timing_residual(t_reg, _unwrapped_for_evidence(c))
@@ -590,11 +678,11 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
         tb.residual_raw_us = _robust_size(e_raw) * 1e6
         tb.residual_regularised_us = _robust_size(e_reg) * 1e6
         tb.n_evidence = int(np.count_nonzero(np.isfinite(e_raw)))
-        tb.stretches = n_seg
+        tb.units = n_seg
         if override:
             out = t_reg if w > 0 else t
             tb.method = "regularised" if w > 0 and not np.array_equal(out, t) else "as_written"
-            tb.stretches_regularised = n_seg if tb.method == "regularised" else 0
+            tb.units_regularised = n_seg if tb.method == "regularised" else 0
         elif tb.n_evidence < _MIN_EVIDENCE:
             out = t
         else:
@@ -603,19 +691,59 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             m_raw, n_raw = _group_robust_size(e_raw, segs, n_seg)
             m_reg, n_reg = _group_robust_size(e_reg, segs, n_seg)
             own = (n_raw >= _MIN_EVIDENCE) & (n_reg >= _MIN_EVIDENCE)
+            # a unit decides on its own where its evidence is clear either way; where
+            # both bases fit alike (stamps that happen to be nearly right), the log does
             with np.errstate(invalid="ignore"):
-                sel = np.where(own, m_reg < _REGULARISE_GAIN * m_raw, log_reg)
+                reg = own & (m_reg < _REGULARISE_GAIN * m_raw)
+                raw = own & (m_raw < _REGULARISE_GAIN * m_reg)
+            # a tie in a unit of coarse stamps (all on 0.1 ms or coarser): such stamps
+            # cannot be exact, so the steady clock read coarsely is regularised
+            fine = ((np.bincount(seg, weights=(t % 100_000 != 0), minlength=n_seg) > 0)
+                    | (np.bincount(seg, minlength=n_seg) < 20))   # too few to tell
+            steps_vary = np.bincount(seg[1:], weights=(np.diff(t) != int(period)),
+                                     minlength=n_seg) > 0
+            sel = np.where(reg, True, np.where(raw, False, log_reg | (~fine & steps_vary)))
             out = _keep_order(np.where(sel[seg], t_reg, t), t)
-            tb.stretches_regularised = int(sel.sum())
+            tb.units_regularised = int(sel.sum())
             tb.method = ("regularised" if sel.all() else
                          "as_written" if not sel.any() else "mixed")
     tb.n_samples = len(t) + int(n_shared_stamps)
     tb.n_shared_stamps = int(n_shared_stamps)
-    if not tb.stretches and len(t) > 1 and period > 0:
-        tb.stretches = len(_steady_stretches(t, period)[0])
+    keep = np.ones(len(out), bool)
+    if tb.decided_by in ("data", "override") and len(out) >= 8:
+        for _ in range(3):      # a burst of bad stamps: the worst first, then the next
+            bad = _stamp_outliers(out[keep], [np.asarray(c)[keep] for c in counts], period)
+            if not bad.any():
+                break
+            keep[np.flatnonzero(keep)[bad]] = False
+    tb.n_outliers = int(np.count_nonzero(~keep))
     if notes is not None:
         notes.append(f"time base {tb.summary()}")
-    return out, tb
+    return out[keep], keep, tb
+
+
+def _shared_stamps(table: LogTable, columns) -> int:
+    """Lines that repeat another line's stamp with other values (a coarse stamp).
+
+    A line written twice (same stamp, same values) is a repeat, not evidence of coarse
+    stamps; :func:`clean_stamps` drops both kinds.
+    """
+    t = table.utc_ns
+    if len(t) < 2:
+        return 0
+    order = np.argsort(t, kind="stable")
+    same = np.diff(t[order]) == 0
+    differ = np.zeros(len(same), bool)
+    for col in columns:
+        v = table.values[col][order]
+        differ |= v[1:] != v[:-1]
+    return int(np.count_nonzero(same & differ))
+
+
+def _note_outliers(tb: TimeBase, notes: list) -> None:
+    if tb.n_outliers:
+        notes.append(f"{tb.log}: {tb.n_outliers} samples dropped whose counts contradict "
+                     "their stamps (a stamp off on its own)")
 
 
 def _gap_mask(grid_ns: np.ndarray, stamps_ns: np.ndarray, max_gap_ns: float) -> np.ndarray:
@@ -807,9 +935,12 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
     cnt = logs["counters"]
     ic, tc = clean_stamps(cnt, notes)
     time_base = {}
-    tc, time_base["counters.log"] = decide_time_base(
+    tc, keep, time_base["counters.log"] = decide_time_base(
         tc, [cnt.values["wheel_pulses"][ic], cnt.values["cor_pulses"][ic]], "counters.log",
-        cfg.stamp_window_s, n_shared_stamps=len(cnt) - len(tc))
+        cfg.stamp_window_s,
+        n_shared_stamps=_shared_stamps(cnt, ("wheel_pulses", "cor_pulses")))
+    ic = ic[keep]
+    _note_outliers(time_base["counters.log"], notes)
     tw, cw = unwrap_counter(tc, cnt.values["wheel_pulses"][ic], calib.wheel_m_per_pulse,
                             max_v * 1.5, notes, "counters.log wheel_pulses")
     v_wheel, v_wheel_peak = counter_speed(grid, tw, cw, calib.wheel_m_per_pulse, cfg,
@@ -821,9 +952,11 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
 
     tacho = logs["tacho"]
     it, tt = clean_stamps(tacho, notes)
-    tt, time_base["tacho.log"] = decide_time_base(
+    tt, keep, time_base["tacho.log"] = decide_time_base(
         tt, [tacho.values["train_pulses"][it]], "tacho.log", cfg.stamp_window_s,
-        n_shared_stamps=len(tacho) - len(tt))
+        n_shared_stamps=_shared_stamps(tacho, ("train_pulses",)))
+    it = it[keep]
+    _note_outliers(time_base["tacho.log"], notes)
     ttr, ctr = unwrap_counter(tt, tacho.values["train_pulses"][it], calib.train_m_per_pulse,
                               max_v, notes, "tacho.log train_pulses")
     v_train = counter_speed(grid, ttr, ctr, calib.train_m_per_pulse, cfg)

@@ -5,17 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_open
-
-#: The required columns of the contract, in the order they are written.
-REQUIRED_COLUMNS = (
-    "curve_id", "night", "run", "start_utc", "stop_utc", "duration_s", "lat", "lon",
-    "distance_m", "train_speed_kmh",
-    "frame1_start", "frame1_stop", "frame2_start", "frame2_stop", "frame3_start",
-    "frame3_stop", "slip_max_pct", "cof_half_slip", "friction_class", "valid",
-    "reject_reason", "fit_a", "fit_b", "fit_c", "cof_max", "slip_at_cof_max", "cof_09max",
-    "slip_at_cof_09max", "cof_15", "slope_15", "initial_slope",
-)
+from ..atomic import atomic_open
+from ..pipeline.results import REQUIRED_COLUMNS, classifier_frame  # noqa: F401 (re-export)
+from ..pipeline.stats import valid_mask
 
 #: Decimals written per column (the rest as they come).
 _DECIMALS = {
@@ -26,25 +18,6 @@ _DECIMALS = {
     "cof_09max": 5, "slip_at_cof_09max": 4, "cof_15": 5, "slope_15": 6, "initial_slope": 5,
     "fit_a_se": 6, "fit_b_se": 6, "fit_c_se": 6, "fit_r2": 5, "fit_rms": 6,
 }
-_INT_COLUMNS = ("frame1_start", "frame1_stop", "frame2_start", "frame2_stop", "frame3_start",
-                "frame3_stop", "seq")
-
-
-def classifier_frame(rows: list[dict]) -> pd.DataFrame:
-    """The classifier table: required columns first, then the extra ones."""
-    df = pd.DataFrame(rows)
-    for col in REQUIRED_COLUMNS:
-        if col not in df.columns:
-            df[col] = np.nan
-    # extra columns in name order: the same table whatever order the runs came in
-    extra = sorted(c for c in df.columns if c not in REQUIRED_COLUMNS)
-    df = df[list(REQUIRED_COLUMNS) + extra]
-    for col in _INT_COLUMNS:
-        if col in df.columns:
-            df[col] = pd.array(pd.to_numeric(df[col], errors="coerce").round(), dtype="Int64")
-    if len(df):
-        df = df.sort_values("curve_id", kind="stable").reset_index(drop=True)
-    return df
 
 
 def write_classifier(path, df: pd.DataFrame) -> None:
@@ -56,7 +29,7 @@ def write_classifier(path, df: pd.DataFrame) -> None:
     for col, dec in _DECIMALS.items():
         if col in out.columns:
             out[col] = pd.to_numeric(out[col], errors="coerce").round(dec)
-    out["valid"] = np.where(out["valid"].astype(bool), "true", "false")
+    out["valid"] = np.where(valid_mask(out), "true", "false")
     with atomic_open(path, "w") as fh:
         out.to_csv(fh, index=False, lineterminator="\n")
 
@@ -65,7 +38,7 @@ def read_classifier(path) -> pd.DataFrame:
     """Read a classifier.csv back (``valid`` as bool)."""
     df = pd.read_csv(path, dtype={"night": str, "run": str, "curve_id": str,
                                   "reject_reason": str, "friction_class": str})
-    df["valid"] = df["valid"].astype(str).str.lower() == "true"
+    df["valid"] = valid_mask(df)
     df["reject_reason"] = df["reject_reason"].fillna("")
     df["friction_class"] = df["friction_class"].fillna("")
     return df

@@ -49,7 +49,7 @@ import numpy as np
 
 from ..ingest.readers import LogError, read_log
 from ..ingest.video import CameraVideo, index_camera
-from .atomic import atomic_path
+from ..atomic import atomic_path
 
 __all__ = [
     "ClipSpec",

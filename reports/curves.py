@@ -7,7 +7,7 @@ import io
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_write_text
+from ..atomic import atomic_write_text
 
 
 def curve_tsv_text(slip_pct: np.ndarray, cof: np.ndarray) -> str:

@@ -12,10 +12,11 @@ import math
 import pandas as pd
 import simplekml
 
-from .atomic import atomic_path
+from .style import KML_CLASS_COLOURS as CLASS_COLOURS
+from ..atomic import atomic_path
+from ..pipeline.stats import valid_mask
 
 #: KML colours (aabbggrr) per friction class.
-CLASS_COLOURS = {"low": "ff0000ff", "medium": "ff00a5ff", "high": "ff00c000"}
 
 
 def _fmt(v, nd=3):
@@ -39,7 +40,7 @@ def build_kml(classifier: pd.DataFrame) -> simplekml.Kml:
         st.iconstyle.scale = 0.8
         st.iconstyle.icon.href = "http://maps.google.com/mapfiles/kml/shapes/placemark_circle.png"
         styles[cls] = st
-    ok = classifier["valid"].astype(bool) & classifier["lat"].notna() & classifier["lon"].notna()
+    ok = valid_mask(classifier) & classifier["lat"].notna() & classifier["lon"].notna()
     folders = {}
     for row in classifier[ok].itertuples(index=False):  # one per curve
         key = (row.night, row.run)

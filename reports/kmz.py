@@ -34,13 +34,14 @@ import cv2
 import numpy as np
 import pandas as pd
 
-from .atomic import atomic_path
+from .style import KML_CLASS_COLOURS as CLASS_COLOURS
+from ..atomic import atomic_path
+from ..pipeline.stats import is_true
 
 __all__ = ["CLASS_COLOURS", "build_kml_document", "picture_member", "write_kmz"]
 
 KML_NS = "http://www.opengis.net/kml/2.2"
 #: KML colours (aabbggrr) per friction class; grey for invalid curves.
-CLASS_COLOURS = {"low": "ff0000ff", "medium": "ff00a5ff", "high": "ff00c000"}
 INVALID_COLOUR = "ff909090"
 CLASS_ORDER = ("high", "medium", "low")
 _ICON = "http://maps.google.com/mapfiles/kml/shapes/placemark_circle.png"
@@ -153,12 +154,6 @@ def _extended(pm, row):
                               dict((c, f) for c, _, f in _KEY_VALUES).get(col)))
 
 
-def _is_true(v) -> bool:
-    if isinstance(v, str):
-        return v.strip().lower() == "true"
-    return bool(v)
-
-
 def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset()) -> bytes:
     """Build the ``doc.kml`` of the KMZ (UTF-8 bytes).
 
@@ -182,7 +177,7 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
         _style(doc, f"curve_{cls}", CLASS_COLOURS[cls], line_width=6)
     _style(doc, "curve_invalid", INVALID_COLOUR, icon_scale=0.6, line_width=2)
     df = classifier.copy()
-    df["_valid"] = [_is_true(v) for v in df["valid"]]
+    df["_valid"] = [is_true(v) for v in df["valid"]]
     df["_located"] = df["lat"].notna() & df["lon"].notna()
     runs = sorted({(str(n), str(r)) for n, r in zip(df["night"], df["run"], strict=True)}
                   | {(str(n), str(r)) for n, r in tracks})
@@ -291,7 +286,7 @@ def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None) -> 
     """
     members = {}
     if picture_dir is not None:
-        valid = classifier[[_is_true(v) for v in classifier["valid"]]
+        valid = classifier[[is_true(v) for v in classifier["valid"]]
                            & classifier["lat"].notna().to_numpy()]
         for row in valid.itertuples(index=False):
             png = Path(picture_dir) / str(row.night) / str(row.run) / "curves" / \

@@ -38,7 +38,8 @@ import numpy as np
 from .. import __version__
 from ..ingest.readers import LogError, read_log
 from ..ingest.video import index_camera
-from .atomic import atomic_open
+from ..atomic import atomic_open
+from ..pipeline.stats import is_true
 
 __all__ = ["SIGNAL_FIELDS", "TOPICS", "write_run_mcap"]
 
@@ -301,12 +302,12 @@ def write_run_mcap(path, run_result, run_path=None, *, camera: bool = True,
                 row = curves[i][1]
                 msg = {"timestamp": _stamp(t),
                        **{c: _clean(row.get(c)) for c in CURVE_FIELDS if c in row}}
-                msg["valid"] = bool(row.get("valid"))
+                msg["valid"] = is_true(row.get("valid"))
                 msg["reject_reason"] = str(row.get("reject_reason") or "")
                 msg["friction_class"] = str(row.get("friction_class") or "")
             else:
                 row = curves[i][1]
-                ok = bool(row.get("valid"))
+                ok = is_true(row.get("valid"))
                 f = _clean(row.get("cof_half_slip"))
                 text = (f"curve {int(row['seq']):04d} {row.get('friction_class') or '-'} "
                         f"f={f:.3f}" if f is not None else f"curve {int(row['seq']):04d}")

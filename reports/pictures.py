@@ -23,12 +23,12 @@ import cv2
 import numpy as np
 
 from ..model.empirical import lognormal_traction
-from .atomic import atomic_write_bytes
+from ..atomic import atomic_write_bytes
+from ..pipeline.stats import is_true
 
 __all__ = ["CurvePainter", "curve_legend_lines", "write_run_pictures"]
 
 #: Marker colours per friction class (matplotlib colour names).
-CLASS_COLOURS = {"low": "#d62728", "medium": "#ff7f0e", "high": "#2ca02c"}
 CLASS_RGB = {"low": (214, 39, 40), "medium": (230, 120, 0), "high": (44, 160, 44)}
 
 
@@ -55,10 +55,7 @@ def _frames(row, cam) -> str:
 
 
 def _is_valid(row) -> bool:
-    v = row.get("valid")
-    if isinstance(v, str):
-        return v.strip().lower() == "true"
-    return bool(v)
+    return is_true(row.get("valid"))
 
 
 def curve_legend_lines(row: dict) -> list[str]:

@@ -36,12 +36,13 @@ import pandas as pd
 from ..model.empirical import lognormal_traction
 from ..pipeline.kde import KDEInputError, kde1d, kde2d
 from ..pipeline.reasons import REASONS
-from ..pipeline.stats import CLASSES, class_shares, class_table, cof_histogram
-from .atomic import atomic_write_bytes, atomic_write_text
+from ..pipeline.results import Statistics
+from ..pipeline.stats import CLASSES, class_shares, class_table, cof_histogram, valid_mask
+from .style import CLASS_COLOURS
+from ..atomic import atomic_write_bytes, atomic_write_text
 
 __all__ = ["KEY_POINTS", "build_page", "write_report"]
 
-CLASS_COLOURS = {"low": "#d62728", "medium": "#ff7f0e", "high": "#2ca02c"}
 #: Key points of Fig. 5.27: (column, label, unit).
 KEY_POINTS = (
     ("cof_max", "maximum COF", "-"),
@@ -60,17 +61,14 @@ table{border-collapse:collapse;margin:.5em 0;font-size:.9em}
 td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right}
 th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}
 img{max-width:100%}.note{color:#666;font-size:.9em}
-.low{color:#d62728}.medium{color:#e67800}.high{color:#2ca02c}
+""" + "".join(f".{k}{{color:{v}}}" for k, v in CLASS_COLOURS.items()) + """
 nav a{margin-right:1em}
 .warn{color:#a30000}ul.warn li{margin:.3em 0}
 """
 
 
 def _valid(df: pd.DataFrame) -> pd.DataFrame:
-    v = df["valid"]
-    if v.dtype != bool:
-        v = v.astype(str).str.lower().isin(["true", "1"])
-    return df[v.to_numpy()]
+    return df[valid_mask(df)]
 
 
 def _fig(w=7.5, h=4.0):
@@ -305,10 +303,7 @@ def _table(df: pd.DataFrame, float_fmt="{:.4g}", max_rows=None) -> str:
 
 def rejected_by_reason(df: pd.DataFrame) -> pd.DataFrame:
     """Count of invalid curves per reject reason code (a curve counts under each code)."""
-    v = df["valid"]
-    if v.dtype != bool:
-        v = v.astype(str).str.lower().isin(["true", "1"])
-    inv = df[~v.to_numpy()]
+    inv = df[~valid_mask(df)]
     codes = inv["reject_reason"].fillna("").astype(str).str.split(";").explode()
     codes = codes[codes != ""]
     counts = codes.value_counts()
@@ -326,10 +321,24 @@ def _img(name: str, png: bytes | None, alt: str) -> str:
             "</figcaption></figure>")
 
 
-def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None,
-               rheology: pd.DataFrame | None = None, nav: str = "", prefix: str = "",
+def build_page(df: pd.DataFrame, title: str, *, statistics,
+               runs: pd.DataFrame | None = None, rheology: pd.DataFrame | None = None,
+               nav: str = "", prefix: str = "",
                picture_root: str = "..") -> tuple[str, dict[str, bytes]]:
     """One report page for the classifier rows ``df``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The classifier rows of the page (campaign or night).
+    title : str
+    statistics : trispec.pipeline.results.Statistics
+        Their statistics and representative curves, computed once by
+        :func:`trispec.pipeline.campaign.statistics`.
+    runs, rheology : pandas.DataFrame, optional
+        The page's rows of ``runs.csv`` and ``rheology.csv``.
+    nav, prefix, picture_root : str
+        Navigation HTML, file-stem prefix of the plots, link root of the pictures.
 
     Returns
     -------
@@ -338,8 +347,6 @@ def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None
     pngs : dict of str to bytes
         The plots by file stem (``<prefix>cof_density`` ...), also embedded in the page.
     """
-    from ..pipeline.representative import representative_curves
-
     valid = _valid(df)
     pngs: dict[str, bytes | None] = {
         f"{prefix}cof_density": plot_cof_density(df),
@@ -353,10 +360,7 @@ def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None
                                                         "0.9 maximum COF [-]", log_x=True),
         f"{prefix}keypoints_2d_classes": plot_keypoint_2d_per_class(df),
     }
-    try:
-        rep_kp, rep_fits = representative_curves(df)
-    except (KDEInputError, ValueError, KeyError):
-        rep_kp, rep_fits = pd.DataFrame(), pd.DataFrame()
+    rep_kp, rep_fits = statistics.representative_keypoints, statistics.representative_fits
     pngs[f"{prefix}representative"] = plot_representatives(rep_fits)
     n_runs = "" if runs is None else (
         f"{len(runs)} runs ({int((runs['status'] != 'ok').sum())} failed), ")
@@ -379,7 +383,7 @@ def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None
             for r in w.itertuples())
         parts += ["<h2 class='warn'>Warnings: runs that look wrong</h2>",
                   f"<ul class='warn'>{items}</ul>"]
-    ct = class_table(df)
+    ct = statistics.class_table
     parts += ["<h2>Friction classes (Fig. 5.24, Table 5.3)</h2>",
               _img(f"{prefix}cof_density", pngs[f"{prefix}cof_density"], "Fig. 5.24"),
               _table(ct, "{:.1f}"),
@@ -418,10 +422,7 @@ def build_page(df: pd.DataFrame, title: str, *, runs: pd.DataFrame | None = None
                   _table(rheology, max_rows=200)]
     rej = rejected_by_reason(df)
     parts += ["<h2>Rejected curves</h2>", _table(rej)]
-    v = df["valid"]
-    if v.dtype != bool:
-        v = v.astype(str).str.lower().isin(["true", "1"])
-    inv = df[~v.to_numpy()]
+    inv = df[~valid_mask(df)]
     if not inv.empty:
         items = []
         for row in inv.itertuples(index=False):
@@ -440,18 +441,17 @@ def _night_file(night: str) -> str:
     return f"night_{safe}.html"
 
 
-def write_report(out_dir, classifier: pd.DataFrame, runs: pd.DataFrame | None = None,
-                 progress=None) -> list[Path]:
+def write_report(out_dir, result, progress=None) -> list[Path]:
     """Write ``OUT/report/index.html``, a page per night and the PNG plots.
 
     Parameters
     ----------
     out_dir : path-like
-        The campaign output folder (``rheology.csv`` is read from it if present).
-    classifier : pandas.DataFrame
-        The campaign's classifier table.
-    runs : pandas.DataFrame, optional
-        ``runs.csv`` (status per run).
+        The campaign output folder.
+    result : trispec.pipeline.results.CampaignResult
+        Reduced (``trispec.pipeline.campaign.reduce``): its ``classifier``,
+        ``runs_table``, ``statistics``, ``night_statistics`` and ``rheology`` (if
+        any) are shown; nothing is read back from OUT.
     progress : callable, optional
         Progress hook ``progress(stage, done, total)`` (pages).
 
@@ -462,8 +462,7 @@ def write_report(out_dir, classifier: pd.DataFrame, runs: pd.DataFrame | None = 
     """
     out_dir = Path(out_dir)
     rep = out_dir / "report"
-    rheo_path = out_dir / "rheology.csv"
-    rheology = pd.read_csv(rheo_path) if rheo_path.is_file() else None
+    classifier, runs, rheology = result.classifier, result.runs_table, result.rheology
     nights = sorted(set(classifier["night"].astype(str))) if len(classifier) else []
     if runs is not None and len(runs):
         nights = sorted(set(nights) | set(runs["night"].astype(str)))
@@ -473,7 +472,8 @@ def write_report(out_dir, classifier: pd.DataFrame, runs: pd.DataFrame | None = 
     links = " ".join(f"<a href='{_night_file(n)}'>{html.escape(n)}</a>" for n in nights)
     nav = f"<nav><a href='index.html'>campaign</a> {links}</nav>"
     page, pngs = build_page(classifier, "TriSpec campaign report", runs=runs,
-                            rheology=rheology, nav=nav, prefix="campaign_")
+                            rheology=rheology, nav=nav, prefix="campaign_",
+                            statistics=result.statistics)
     written = []
     for name, png in sorted(pngs.items()):
         atomic_write_bytes(rep / "img" / f"{name}.png", png)
@@ -486,12 +486,20 @@ def write_report(out_dir, classifier: pd.DataFrame, runs: pd.DataFrame | None = 
         nrheo = None
         if rheology is not None and "night" in rheology.columns:
             nrheo = rheology[rheology["night"].astype(str) == night]
+        stats = result.night_statistics.get(night)
+        if stats is None:  # a night whose runs all failed: no curves
+            stats = _empty_statistics(sub)
         stem = _night_file(night)[:-5]
         page, pngs = build_page(sub, f"Night {night}", runs=nruns, rheology=nrheo, nav=nav,
-                                prefix=f"{stem}_")
+                                prefix=f"{stem}_", statistics=stats)
         for name, png in sorted(pngs.items()):
             atomic_write_bytes(rep / "img" / f"{name}.png", png)
         atomic_write_text(rep / _night_file(night), page)
         written.append(rep / _night_file(night))
         hook("report", i, total)
     return written
+
+
+def _empty_statistics(df):
+    e = pd.DataFrame()
+    return Statistics(class_table(df), cof_histogram(df), e, e, e)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .atomic import atomic_open
+from ..atomic import atomic_open
 
 #: Significant digits written for floats.
 FLOAT_FORMAT = "%.6g"

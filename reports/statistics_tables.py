@@ -12,9 +12,10 @@ file                           content
 =============================  ==============================================
 
 Comma separated, UTF-8, header line, ``\\n`` line ends, floats with 6 significant
-digits; every file is written atomically (:mod:`trispec.reports.atomic`).  This
-module computes nothing itself: the numbers come from
-:mod:`trispec.pipeline.stats` and :mod:`trispec.pipeline.representative`.
+digits; every file is written atomically (:mod:`trispec.atomic`).  This
+module computes nothing itself: it writes the
+:class:`~trispec.pipeline.results.Statistics` that
+:func:`trispec.pipeline.campaign.statistics` computed once.
 """
 
 from __future__ import annotations
@@ -23,10 +24,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from trispec.pipeline.representative import representative_curves
-from trispec.pipeline.stats import class_shares, class_table, cof_histogram
-
-from .atomic import atomic_open
+from ..atomic import atomic_open
 
 STATISTICS_FILES = (
     "class_table.csv", "cof_histogram.csv", "class_shares.csv",
@@ -40,20 +38,15 @@ def _write_csv(path: Path, df: pd.DataFrame) -> Path:
     return path
 
 
-def write_statistics_tables(out_dir, classifier: pd.DataFrame, *, group_nights: bool = True,
-                            representative_config=None) -> list[Path]:
+def write_statistics_tables(out_dir, statistics) -> list[Path]:
     """Write the five statistics tables of a campaign into ``out_dir``.
 
     Parameters
     ----------
     out_dir : path-like
         Output folder (created if missing), normally the one of ``classifier.csv``.
-    classifier : pandas.DataFrame
-        The classifier table of the whole campaign (contract B.1).
-    group_nights : bool, default True
-        Passed to :func:`trispec.pipeline.representative.representative_curves`.
-    representative_config : RepresentativeConfig or mapping, optional
-        Passed on as ``config``.
+    statistics : trispec.pipeline.results.Statistics
+        The campaign's statistics (``trispec.pipeline.campaign.statistics``).
 
     Returns
     -------
@@ -62,9 +55,7 @@ def write_statistics_tables(out_dir, classifier: pd.DataFrame, *, group_nights: 
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    keypoints, fits = representative_curves(classifier, group_nights=group_nights,
-                                            config=representative_config)
-    tables = (class_table(classifier), cof_histogram(classifier), class_shares(classifier),
-              keypoints, fits)
+    tables = (statistics.class_table, statistics.cof_histogram, statistics.class_shares,
+              statistics.representative_keypoints, statistics.representative_fits)
     return [_write_csv(out_dir / name, table)
             for name, table in zip(STATISTICS_FILES, tables, strict=True)]

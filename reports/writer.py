@@ -1,7 +1,7 @@
 """Writes the outputs of a processed campaign (output contract B) into OUT.
 
 Builds files from results and writes nothing else; every file goes through
-``reports.atomic`` so a killed process leaves no half-written file.
+``trispec.atomic`` so a killed process leaves no half-written file.
 
 Per run (:func:`write_run_outputs`)::
 
@@ -30,40 +30,14 @@ from __future__ import annotations
 
 import pandas as pd
 
-from .atomic import atomic_open, atomic_write_bytes, atomic_write_text
-from .classifier import classifier_frame, write_classifier
+from ..atomic import atomic_open, atomic_write_bytes, atomic_write_text
+from ..pipeline.results import provenance_json
+from .classifier import write_classifier
 from .curves import write_curve_tsv
 from .kml import write_kml
 from .kmz import write_kmz
 from .progress import null_progress, stage_iter
-
-
-def runs_frame(result) -> pd.DataFrame:
-    """One row per run: status, error, cycle counts, refused lines per log."""
-    rows = []
-    for r in result.runs:
-        n_valid = sum(bool(x.get("valid")) for x in r.rows)
-        rows.append({"night": r.night, "run": r.run, "status": r.status, "error": r.error,
-                     "n_cycles": len(r.rows), "n_valid": n_valid,
-                     "log_issues": "; ".join(f"{k}: {v}" for k, v in sorted(r.log_issues.items())),
-                     "warnings": " | ".join(getattr(r, "warnings", []) or []),
-                     "time_base": " | ".join(_time_base_summary(tb) for tb in
-                                             (getattr(r, "time_base", {}) or {}).values()),
-                     "notes": " | ".join(n for n in r.notes if "\n" not in n)})
-    return pd.DataFrame(rows, columns=["night", "run", "status", "error", "n_cycles", "n_valid",
-                                       "warnings", "time_base", "log_issues", "notes"])
-
-
-def _time_base_summary(tb: dict) -> str:
-    """``counters.log: as_written (resolution 1 us, step 5.000 ms, jitter 420 us)``."""
-    def f(key, fmt):
-        v = tb.get(key)
-        return "-" if v is None else fmt.format(v)
-    return (f"{tb.get('log')}: {tb.get('method')} by {tb.get('decided_by')} "
-            f"(resolution {f('resolution_us', '{:g}')} us, step "
-            f"{f('median_interval_ms', '{:.3f}')} ms, jitter {f('jitter_us', '{:.0f}')} us, "
-            f"residual {f('residual_raw_us', '{:.0f}')}/{f('residual_regularised_us', '{:.0f}')}"
-            " us as written/regularised)")
+from .statistics_tables import write_statistics_tables
 
 
 def write_run_outputs(out_dir, run_result, skip=frozenset(), progress=None, *,
@@ -112,18 +86,35 @@ def write_run_outputs(out_dir, run_result, skip=frozenset(), progress=None, *,
 SKIPPABLE = frozenset({"clips", "pictures", "mcap", "report", "rheology"})
 
 
+def check_skip(values) -> frozenset:
+    """The one check of ``--skip`` values: a frozenset of :data:`SKIPPABLE` names.
+
+    ``values``: an iterable of names or a comma-separated string.  Raises
+    ``ValueError`` naming the bad values and the allowed ones.
+    """
+    if isinstance(values, str):
+        values = [s.strip() for s in values.split(",")]
+    out = frozenset(s for s in values if s)
+    bad = sorted(out - SKIPPABLE)
+    if bad:
+        raise ValueError(f"Invalid value(s) {bad} for --skip. Allowed values are "
+                         f"{', '.join(sorted(SKIPPABLE))}.")
+    return out
+
+
 def write_outputs(result, skip=frozenset(), progress=None) -> pd.DataFrame:
-    """The campaign-level outputs, built from the stored records of every run.
+    """The campaign-level outputs, from the reduced :class:`CampaignResult`.
 
     ``classifier.csv``, ``runs.csv``, ``campaign.kml``, ``campaign.kmz``,
     ``provenance.json`` and the statistics tables; returns the classifier table.  The
     per-run files are written as each run finishes (:func:`write_run_outputs`), the
-    rheology table and the report after this by the runner
-    (``trispec.pipeline.runner.run_campaign``).
+    rheology table and the report after this (``trispec.process``).
 
     Parameters
     ----------
-    result : trispec.pipeline.runner.CampaignResult
+    result : trispec.pipeline.results.CampaignResult
+        Reduced (``trispec.pipeline.campaign.reduce``): its ``classifier``,
+        ``runs_table`` and ``statistics`` are written as they are.
     skip : set of str
         Any subset of :data:`SKIPPABLE` (here only ``pictures`` matters: the KMZ then
         packs no pictures).
@@ -132,20 +123,12 @@ def write_outputs(result, skip=frozenset(), progress=None) -> pd.DataFrame:
         :mod:`trispec.reports.progress`), e.g. a
         :class:`~trispec.reports.progress.ProgressBar`.
     """
-    unknown = set(skip) - SKIPPABLE
-    if unknown:
-        raise ValueError(f"Invalid --skip value(s) {sorted(unknown)}. Allowed values are "
-                         f"{sorted(SKIPPABLE)}.")
-    from ..pipeline.runner import provenance_json
-    from .statistics_tables import write_statistics_tables
-
+    skip = check_skip(skip)
     out = result.out_dir
-    rows = [row for r in result.runs for row in r.rows]
-    df = classifier_frame(rows)
+    df = result.classifier
     write_classifier(out / "classifier.csv", df)
-    runs = runs_frame(result)
     with atomic_open(out / "runs.csv", "w") as fh:
-        runs.to_csv(fh, index=False, lineterminator="\n")
+        result.runs_table.to_csv(fh, index=False, lineterminator="\n")
     write_kml(out / "campaign.kml", df)
     tracks = {(r.night, r.run): r.signals["gps"] for r in result.runs
               if isinstance(r.signals, dict) and "gps" in r.signals}
@@ -155,5 +138,5 @@ def write_outputs(result, skip=frozenset(), progress=None) -> pd.DataFrame:
               picture_dir=None if "pictures" in skip else out)
     hook("campaign.kmz", 1, 1)
     atomic_write_text(out / "provenance.json", provenance_json(result) + "\n")
-    write_statistics_tables(out, df)
+    write_statistics_tables(out, result.statistics)
     return df

@@ -78,7 +78,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from trispec.reports.atomic import atomic_open, atomic_write_bytes, atomic_write_text
+from trispec.atomic import atomic_open, atomic_write_bytes, atomic_write_text
 
 from . import video as vid
 from .config import Realities, SimConfig

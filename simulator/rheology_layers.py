@@ -2,9 +2,9 @@
 
 A layer is a BL (``f_C``, ``S_ep``), Eyring (``tau_0``, ``eta_0``, ``z``, ``S_0``) or
 Maxwell-Eyring (plus ``G'``) parameter set; its COF at the measuring wheel follows from
-the forward model of :mod:`trispec.pipeline.rheology` (``layer_cof``: Hertz contact of
-the wheel from the calibration, Nijenbanning film, Eyring / Maxwell shear with
-frictional heating) at the sample's slip and train speed and the nominal load.
+the forward model of :mod:`trispec.model.layer` (``layer_cof``: Hertz contact of the
+wheel from the calibration, Nijenbanning film, Eyring / Maxwell shear with frictional
+heating) at the sample's slip and train speed and the nominal load.
 
 How the simulator uses it (``simulator/run.py``): a class in
 ``SimConfig.curve_classes`` may be a :class:`RheologyCurveClass`; for the samples of
@@ -18,16 +18,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from trispec.model.empirical import lognormal_traction
+from trispec.model.layer import LayerRheology, layer_cof, measuring_contact
+from trispec.model.parameters import TRISPEC_WHEEL
+
 from .config import CurveClass
 
-#: Calibration keys the contact needs, with the thesis wheel as default.
-DEFAULT_GEOMETRY = {
-    "wheel_diameter_m": 0.100,
-    "wheel_profile_radius_m": 0.050,
-    "rail_profile_radius_m": 0.300,
-    "youngs_modulus_pa": 2.1e11,
-    "poisson_ratio": 0.3,
-}
+#: Calibration keys the contact needs, with the thesis wheel (``TRISPEC_WHEEL``) as default.
+DEFAULT_GEOMETRY = TRISPEC_WHEEL.geometry()
 
 
 MAXWELL_SLIP_QUANTUM_PCT = 0.002
@@ -60,8 +58,6 @@ def _geometry(calibration):
 
 def as_rheology(rheology):
     """Return a ``LayerRheology`` from itself, a LAYERS name or a mapping with ``model``."""
-    from trispec.pipeline.rheology import LayerRheology
-
     if isinstance(rheology, LayerRheology):
         return rheology
     if isinstance(rheology, str):
@@ -71,7 +67,9 @@ def as_rheology(rheology):
     return LayerRheology.from_parameter_set(d, model=model)
 
 
-def rheology_cof(rheology, slip_pct, speed_kmh, normal_load=1200.0, calibration=None):
+def rheology_cof(
+    rheology, slip_pct, speed_kmh, normal_load=TRISPEC_WHEEL.normal_load, calibration=None
+):
     """COF of a rheology-defined layer at the measuring wheel [-].
 
     Parameters
@@ -85,18 +83,17 @@ def rheology_cof(rheology, slip_pct, speed_kmh, normal_load=1200.0, calibration=
         Train speed [km/h], broadcast with ``slip_pct``; where it is below 1 km/h the
         COF is 0 (slip is undefined at standstill).
     normal_load : float
-        Nominal ``F_z`` [N] for the contact.
+        Nominal ``F_z`` [N] for the contact (default that of ``TRISPEC_WHEEL``, 1.2 kN).
     calibration : Calibration or dict, optional
         Wheel diameter and crown radius, rail crown radius, steel (default: the
-        thesis wheel, 0.1 m / 0.05 m / 0.3 m, E = 210 GPa, nu = 0.3).
+        thesis wheel ``trispec.model.parameters.TRISPEC_WHEEL``, 0.1 m / 0.05 m /
+        0.3 m, E = 210 GPa, nu = 0.3).
 
     Returns
     -------
     numpy.ndarray
         COF, shape of ``broadcast(slip_pct, speed_kmh)``.
     """
-    from trispec.pipeline.rheology import layer_cof, measuring_contact
-
     r = as_rheology(rheology)
     contact = measuring_contact(None, float(normal_load), **_geometry(calibration))
     sp = np.asarray(slip_pct, dtype=float)
@@ -146,6 +143,4 @@ def cof_for_class(cls, slip_pct, speed_kmh, a, b, c, normal_load, calibration):
     rh = getattr(cls, "rheology", None)
     if rh:
         return rheology_cof(rh, slip_pct, speed_kmh, normal_load, calibration)
-    from trispec.model.empirical import lognormal_traction
-
     return lognormal_traction(slip_pct, a, b, c)

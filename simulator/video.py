@@ -34,7 +34,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from trispec.reports.atomic import atomic_write_bytes
+from trispec.atomic import atomic_write_bytes
 
 __all__ = [
     "CAM_SIZE",

@@ -31,7 +31,7 @@ def full_output(full_campaign, tmp_path_factory):
     """``trispec-process run`` on the full campaign through the CLI."""
     from click.testing import CliRunner
 
-    from trispec.pipeline.cli import cli
+    from trispec.cli import cli
 
     out = tmp_path_factory.mktemp("full_out") / "out"
     # clips, MCAP, the report (tests/test_reports_*.py) and the rheology stage

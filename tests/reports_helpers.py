@@ -27,12 +27,12 @@ def simulated(tmp_path_factory, key: str = "video"):
     One night, two runs of 40 s, camera-1 video in segments of 100 frames (so that
     clips cross segment boundaries), every output written by ``run_campaign``.
     The second item has ``campaign`` and ``runs``: the runs processed again here with
-    :func:`~trispec.pipeline.runner.process_run` (the campaign result of the runner
+    :func:`~trispec.pipeline.run.process_run` (the campaign result of the runner
     may hold light stored records without signals and curves).
     """
     if key in _CACHE:
         return _CACHE[key]
-    from trispec.pipeline.runner import run_campaign
+    from trispec.process import process_campaign as run_campaign
 
     root = tmp_path_factory.mktemp(f"reports_{key}")
     cfg = SimConfig.from_options(seed=3, nights=1, runs_per_night=2, duration_s=40.0,
@@ -48,7 +48,7 @@ def simulated(tmp_path_factory, key: str = "video"):
 
 def fresh_results(result):
     """``campaign`` and freshly processed ``runs`` (with signals and curves)."""
-    from trispec.pipeline.runner import process_run
+    from trispec.pipeline.run import process_run
 
     runs = [process_run(spec, result.campaign.calibration, result.config)
             for spec in result.campaign.runs]
@@ -71,7 +71,7 @@ def sample_output(tmp_path_factory, skip=frozenset({"clips", "mcap"})):
     key = ("sample", frozenset(skip))
     if key in _CACHE:
         return _CACHE[key]
-    from trispec.pipeline.runner import run_campaign
+    from trispec.process import process_campaign as run_campaign
 
     out = tmp_path_factory.mktemp("reports_sample") / "out"
     result = run_campaign(SAMPLE_CAMPAIGN, out, skip=frozenset(skip))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from trispec.reports.atomic import atomic_open, atomic_write_text
+from trispec.atomic import atomic_open, atomic_write_text
 
 
 def test_replaces_on_success(tmp_path):

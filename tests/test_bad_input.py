@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import make_campaign
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 
 
 @pytest.fixture()

@@ -17,9 +17,9 @@ from click.testing import CliRunner
 
 from conftest import make_campaign
 from test_end_to_end import _tree_digest
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 from trispec.pipeline.config import Config
-from trispec.pipeline.runner import run_campaign
+from trispec.process import process_campaign as run_campaign
 
 # The rheology stage (minutes of model fits, tested in tests/test_rheology_stage.py)
 # is left out here so that the 20 kill-and-resume trials stay short.
@@ -141,7 +141,7 @@ def test_process_pool_gives_the_serial_outputs(small, tmp_path):
 
 
 def _cmd(campaign, out):
-    return [sys.executable, "-c", "from trispec.pipeline.cli import main; main()", "run",
+    return [sys.executable, "-c", "from trispec.cli import main; main()", "run",
             str(campaign), "-o", str(out), "-q", *SKIP]
 
 
@@ -167,7 +167,7 @@ def test_sigkill_at_random_points_then_rerun_gives_the_clean_outputs(small, tmp_
 
 
 def test_unchanged_files_are_not_rehashed_and_content_decides(small, tmp_path, monkeypatch):
-    from trispec.pipeline import batch
+    from trispec import manifest as batch
 
     campaign, clean = small
     camp = _copy(campaign, tmp_path)
@@ -187,7 +187,7 @@ def test_unchanged_files_are_not_rehashed_and_content_decides(small, tmp_path, m
 
 
 def test_stale_temporaries_removed_but_never_inside_the_campaign(tmp_path):
-    from trispec.pipeline.batch import remove_stale_temporaries
+    from trispec.manifest import remove_stale_temporaries
 
     out = tmp_path / "out"
     camp = out / "campaign"

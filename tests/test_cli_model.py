@@ -5,7 +5,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from trispec.pipeline.cli_model import CONTACT_KEYS, CURVE_COLUMNS, model
+from trispec.cli.model import CONTACT_KEYS, CURVE_COLUMNS, model
 
 
 def run(args):

@@ -17,7 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import make_campaign
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 from trispec.reports.classifier import REQUIRED_COLUMNS, read_classifier
 from truth_compare import match, metrics
 

@@ -103,7 +103,7 @@ def test_too_much_damage_rejects_the_run_with_the_reason(tmp_path):
     import pandas as pd
 
     from conftest import make_campaign
-    from trispec.pipeline.cli import cli
+    from trispec.cli import cli
 
     sim = make_campaign(tmp_path / "sim", seed=4, nights=1, runs_per_night=2, duration_s=20.0,
                         realities="none", video=False)

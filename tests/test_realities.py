@@ -15,7 +15,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import make_campaign
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 from trispec.reports.classifier import read_classifier
 from trispec.simulator import Realities
 from truth_compare import match, metrics

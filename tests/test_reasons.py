@@ -21,7 +21,7 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 from trispec.reports.classifier import read_classifier
 from trispec.simulator import SimConfig, simulate_campaign
 from truth_compare import load_truth, match, utc_ns

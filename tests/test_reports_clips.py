@@ -207,7 +207,7 @@ def test_spectral_camera_clips_on_request(tmp_path):
     """Cameras 2 and 3 (16-bit grey FFV1): clips at their own size, right frames."""
     from trispec.ingest.campaign import discover_campaign
     from trispec.pipeline.config import Config
-    from trispec.pipeline.runner import process_run
+    from trispec.pipeline.run import process_run
     from trispec.simulator import SimConfig, simulate_campaign
 
     cfg = SimConfig.from_options(seed=2, nights=1, runs_per_night=1, duration_s=10.0,

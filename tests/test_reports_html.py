@@ -128,20 +128,30 @@ def test_rheology_table_and_determinism(sim, tmp_path):
     _, _, df, out = sim
     rheo = pd.DataFrame({"curve_id": df["curve_id"].head(3), "night": df["night"].head(3),
                          "eyring_stress_pa": [1.1e6, 2.2e6, 3.3e6]})
-    rheo.to_csv(tmp_path / "rheology.csv", index=False)
     runs = pd.read_csv(out / "runs.csv", dtype={"run": str})
-    pages = write_report(tmp_path, df, runs)
+    result = _result(df, runs, rheo)
+    pages = write_report(tmp_path, result)
     page = _parse(pages[0])
     assert "Rheology (inverted layer parameters)" in page.headings
     t = _table_after(page, "curve_id")
     assert [r[0] for r in t[1:]] == list(df["curve_id"].head(3))
     assert t[2][2] == "2.2e+06"
-    pages2 = write_report(tmp_path, df, runs)
+    pages2 = write_report(tmp_path, result)
     assert [p.read_bytes() for p in pages] == [p.read_bytes() for p in pages2]
-    # without a rheology.csv, no such section
-    if not (out / "rheology.csv").is_file():
-        assert "Rheology (inverted layer parameters)" not in _parse(
-            out / "report" / "index.html").headings
+    # without a rheology table, no such section
+    pages3 = write_report(tmp_path / "none", _result(df, runs, None))
+    assert "Rheology (inverted layer parameters)" not in _parse(pages3[0]).headings
+
+
+def _result(df, runs, rheology):
+    """What the report is given: the reduced campaign (trispec.pipeline.campaign)."""
+    from types import SimpleNamespace
+
+    from trispec.pipeline.campaign import statistics
+
+    nights = {n: statistics(df[df["night"] == n]) for n in sorted(set(df["night"]))}
+    return SimpleNamespace(classifier=df, runs_table=runs, rheology=rheology,
+                           statistics=statistics(df), night_statistics=nights)
 
 
 def test_representative_curves_of_a_thesis_like_campaign():
@@ -157,7 +167,9 @@ def test_representative_curves_of_a_thesis_like_campaign():
     df, _, _ = simulated_classifier(np.random.default_rng(11), per_night=120)
     df["seq"] = np.arange(len(df)) + 1
     df["reject_reason"] = ""
-    html_text, pngs = build_page(df, "synthetic")
+    from trispec.pipeline.campaign import statistics
+
+    html_text, pngs = build_page(df, "synthetic", statistics=statistics(df))
     page = Page()
     page.feed(html_text)
     _, fits = representative_curves(df)

@@ -36,7 +36,7 @@ def test_writer_reports_stages(tmp_path):
     """write_outputs calls the hook for each stage it runs, and not for skipped ones."""
     from reports_helpers import SAMPLE_CAMPAIGN
 
-    from trispec.pipeline.runner import run_campaign
+    from trispec.process import process_campaign as run_campaign
 
     seen = []
     try:

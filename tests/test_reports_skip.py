@@ -6,7 +6,7 @@ import pytest
 from click.testing import CliRunner
 from reports_helpers import simulated
 
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 
 KINDS = {
     "clips": lambda rel: rel.parts[-2:-1] == ("clips",) and rel.suffix == ".avi",

@@ -15,7 +15,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from trispec.pipeline.runner import run_campaign
+from trispec.process import process_campaign as run_campaign
 from trispec.simulator import NightSpec, Realities, SimConfig, simulate_campaign
 
 TABLE_5_5 = {"High 1": (0.37, 0.98, 7.58), "High 2": (0.30, 1.03, 4.98),

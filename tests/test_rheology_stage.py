@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from trispec.pipeline import rheology as R
-from trispec.pipeline.cli_invert import invert, read_curve_tsv
+from trispec.cli.invert import invert, read_curve_tsv
 from trispec.reports.curves import write_curve_tsv
 from trispec.simulator.rheology_layers import RheologyCurveClass, cof_for_class, rheology_cof
 
@@ -143,7 +143,7 @@ def test_per_curve_fits_on_a_process_pool_equal_the_serial_ones(tmp_path):
 def test_per_curve_fits_on_a_dask_cluster_equal_the_serial_ones(tmp_path):
     """The runner's mapper for run --scheduler: the per-curve fits on dask workers."""
     distributed = pytest.importorskip("dask.distributed")
-    from trispec.pipeline.runner import _mapper
+    from trispec.pipeline.executor import mapper as _mapper
 
     df, curves, fits = _campaign()
     kw = dict(representative_fits=fits, write=False)
@@ -205,7 +205,7 @@ def test_simulated_campaign_gives_its_rheology_back(tmp_path):
     # friction model at the wheel's contact, speed and load), processed by the pipeline
     # end to end, then inverted: rheology.csv holds that rheology
     from trispec.ingest.calibration import load_calibration
-    from trispec.pipeline.runner import run_campaign
+    from trispec.process import process_campaign as run_campaign
     from trispec.simulator import SimConfig, simulate_campaign
     from trispec.simulator.config import CURVE_CLASSES, NightSpec, Realities
 
@@ -259,7 +259,7 @@ def test_a_failing_worker_pool_falls_back_to_serial_fits(tmp_path, monkeypatch):
     import types
     from pathlib import Path
 
-    from trispec.pipeline import runner
+    from trispec import process as runner
 
     df, curves, fits = _campaign()
     for cid, (sp, f) in curves.items():
@@ -273,13 +273,16 @@ def test_a_failing_worker_pool_falls_back_to_serial_fits(tmp_path, monkeypatch):
             raise RuntimeError("A process in the process pool was terminated abruptly")
         yield mapper
 
-    monkeypatch.setattr(runner, "_mapper", broken)
+    monkeypatch.setattr(runner, "mapper", broken)
+    from trispec.pipeline.config import Config
+
     campaign = types.SimpleNamespace(
         calibration=Path(__file__).resolve().parents[1] / "sample_data" / "campaign"
         / "calibration.toml")
+    result = types.SimpleNamespace(campaign=campaign, classifier=df, config=Config(),
+                                   statistics=types.SimpleNamespace(representative_fits=fits))
     with pytest.warns(UserWarning, match="fitting serially"):
-        runner._rheology(tmp_path, df, campaign, None, workers=2)
-    back = pd.read_csv(tmp_path / "rheology.csv")
+        back = runner._rheology(tmp_path, result, None, workers=2)
     assert (back["kind"] == "curve").sum() == 5 and (back["kind"] == "class").sum() == 1
     low = back[(back["kind"] == "curve") & (back["model"] != "none")]
     np.testing.assert_allclose(low["eyring_stress_pa"], 12e6, rtol=0.10)

@@ -19,7 +19,7 @@ import pandas as pd
 import pytest
 from click.testing import CliRunner
 
-from trispec.pipeline.cli import cli
+from trispec.cli import cli
 from trispec.simulator import simulate_campaign
 from trispec.simulator.matrix import RECORDER_CASES, robustness_config
 from truth_compare import match, metrics

@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 from synthetic_curves import simulated_classifier
 
+from trispec.pipeline.campaign import statistics
 from trispec.reports.statistics_tables import STATISTICS_FILES, write_statistics_tables
 
 
@@ -13,7 +14,7 @@ def test_writes_the_five_tables_atomically(tmp_path):
     # as read back from classifier.csv: valid and fit_ok as text
     df = df.assign(valid=np.where(df.valid, "true", "false"),
                    fit_ok=np.where(df.fit_ok, "True", "False"))
-    paths = write_statistics_tables(tmp_path / "out", df)
+    paths = write_statistics_tables(tmp_path / "out", statistics(df))
     assert [p.name for p in paths] == list(STATISTICS_FILES)
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted(STATISTICS_FILES)
     table = pd.read_csv(paths[0])
@@ -38,6 +39,6 @@ def test_empty_campaign_writes_headers(tmp_path):
                        "slip_at_cof_09max": [np.nan], "cof_15": [np.nan], "slope_15": [np.nan],
                        "initial_slope": [np.nan], "fit_a": [np.nan], "fit_b": [np.nan],
                        "fit_c": [np.nan]})
-    paths = write_statistics_tables(tmp_path, df)
+    paths = write_statistics_tables(tmp_path, statistics(df))
     assert pd.read_csv(paths[0])["count"].sum() == 0
     assert pd.read_csv(paths[4]).empty

@@ -71,10 +71,11 @@ def speed_error(t_ns, counts, t_true):
                                           ("stamp_jitter", "regularised")])
 def test_each_recorder_gets_its_time_base(kind, method):
     t_ns, counts, t_true = recorder(kind)
-    out, tb = decide_time_base(t_ns, [counts], "counters.log")
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
     assert tb.method == method, tb.summary()
     assert tb.decided_by == "data"
     assert not tb.warnings(), tb.warnings()
+    assert keep.all()                           # no good sample taken for an outlier
     # the chosen base gives the true speed to the quantisation of the count, the other
     # one is several times worse
     other = t_ns if method == "regularised" else decide_time_base(
@@ -86,7 +87,7 @@ def test_each_recorder_gets_its_time_base(kind, method):
 
 def test_evidence_is_recorded():
     t_ns, counts, _ = recorder("millisecond")
-    _, tb = decide_time_base(t_ns, [counts], "tacho.log")
+    _, _, tb = decide_time_base(t_ns, [counts], "tacho.log")
     d = tb.as_dict()
     assert d["resolution_us"] == 1000
     assert d["median_interval_ms"] == pytest.approx(5.0, abs=0.01)
@@ -96,7 +97,7 @@ def test_evidence_is_recorded():
 
 def test_clean_stamps_stay_as_written():
     t_ns, counts, _ = recorder("clean", period=5e-3)
-    out, tb = decide_time_base(t_ns, [counts], "counters.log")
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
     assert np.array_equal(out, t_ns)
     assert tb.method == "as_written"
 
@@ -109,17 +110,18 @@ def test_mixed_log_is_decided_per_stretch():
     b_ns = b_ns + int(round(shift * 1e9))
     b_c = (np.floor(revolutions_pulses(b_t + shift)).astype(np.int64) + 4_294_000_000) % 2**32
     t_ns, counts = np.concatenate([a_ns, b_ns]), np.concatenate([a_c, b_c])
-    out, tb = decide_time_base(t_ns, [counts], "counters.log")
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
     assert tb.method == "mixed", tb.summary()
+    assert keep.all()
     assert speed_error(out[:4000], counts[:4000], a_t) < 0.02
     assert np.array_equal(out[4000:], t_ns[4000:])      # exact stamps kept
 
 
 def test_override_and_config():
     t_ns, counts, _ = recorder("sampling")
-    out, tb = decide_time_base(t_ns, [counts], "counters.log", window_s=0)
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log", window_s=0)
     assert tb.decided_by == "override" and np.array_equal(out, t_ns)
-    out, tb = decide_time_base(t_ns, [counts], "counters.log", window_s=0.5)
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log", window_s=0.5)
     assert tb.method == "regularised" and not np.array_equal(out, t_ns)
     assert Config().stamp_window_s == "auto"
     assert Config(stamp_window_s=0.2).stamp_window_s == 0.2
@@ -131,7 +133,7 @@ def test_override_and_config():
 def test_no_evidence_keeps_the_stamps():
     t_ns, _, _ = recorder("stamp_jitter", n=2000)
     counts = np.full(len(t_ns), 12345)                  # train standing
-    out, tb = decide_time_base(t_ns, [counts], "tacho.log")
+    out, keep, tb = decide_time_base(t_ns, [counts], "tacho.log")
     assert tb.decided_by == "no_evidence" and np.array_equal(out, t_ns)
 
 
@@ -142,18 +144,18 @@ def test_stamps_unlike_any_recorder_are_named():
     t_true = np.arange(n) * 5e-3 + rng.normal(0, 0.7e-3, n)
     us = (np.rint(t_true * 1e6).astype(np.int64) // 1000) * 1000
     counts = np.floor(revolutions_pulses(t_true)).astype(np.int64)
-    _, tb = decide_time_base(T0_NS + us * 1000, [counts], "counters.log")
+    _, _, tb = decide_time_base(T0_NS + us * 1000, [counts], "counters.log")
     w = tb.warnings()
     assert w and all("counters.log" in x for x in w), w
     # stamps to 10 ms on a 5 ms log
     us = (np.arange(n) * 5000 // 10000) * 10000
     t = np.unique(T0_NS + us * 1000)
-    _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log",
+    _, _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log",
                              n_shared_stamps=n - len(t))
     assert tb.resolution_us == 10000
     assert any("50 % of the lines repeat" in x for x in tb.warnings()), tb.warnings()
     # a clean logger ticking on round 10 ms is not coarse: no warning
-    _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log")
+    _, _, tb = decide_time_base(t, [np.arange(len(t)) * 500], "tacho.log")
     assert tb.resolution_us == 10000 and not tb.warnings(), tb.warnings()
     assert stamp_resolution_ns(t) == 10_000_000
 
@@ -178,3 +180,51 @@ def test_run_warning_names_reason_and_file():
     w = run_warnings(rows)
     assert any("data_gap in 4 of 10" in x for x in w)
     assert any("speed_unreliable in 4 of 10" in x and "calibration.toml" in x for x in w)
+
+
+def test_a_logger_that_changes_without_a_gap_is_decided_per_block():
+    """Exact stamps of irregular samples for 20 s, then a steady clock read late to the
+    millisecond, with no gap between: one steady stretch, two decisions.
+    """
+    a_ns, a_c, a_t = recorder("sampling", seed=3, n=4000)
+    b_ns, b_c, b_t = recorder("millisecond", seed=4, n=4000)
+    shift = 4000 * 4.9993e-3
+    b_ns = b_ns + int(round(shift * 1e9))
+    b_c = (np.floor(revolutions_pulses(b_t + shift)).astype(np.int64) + 4_294_000_000) % 2**32
+    t_ns, counts = np.concatenate([a_ns, b_ns]), np.concatenate([a_c, b_c])
+    t_true = np.concatenate([a_t, b_t + shift])
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
+    assert tb.method == "mixed", tb.summary()
+    assert speed_error(out, counts[keep], t_true[keep]) < 0.03
+
+
+def test_single_late_stamps_among_exact_ones_are_dropped():
+    """1 % of the stamps of a polling logger read 1-3 ms late: each would put a spike
+    of several per cent into the speed; they are found and left out.
+    """
+    t_ns, counts, t_true = recorder("sampling", seed=6)
+    rng = np.random.default_rng(9)
+    late = rng.choice(np.arange(5, len(t_ns) - 5), len(t_ns) // 100, replace=False)
+    bad = t_ns.copy()
+    bad[late] += rng.integers(1_000_000, 3_000_000, len(late))
+    order = np.argsort(bad, kind="stable")
+    bad, counts, t_true = bad[order], counts[order], t_true[order]
+    out, keep, tb = decide_time_base(bad, [counts], "counters.log")
+    assert tb.method == "as_written"
+    assert tb.n_outliers >= 0.9 * len(late)
+    assert tb.n_outliers <= 1.2 * len(late)       # hardly a good sample lost
+    assert speed_error(out, counts[keep], t_true[keep]) < 0.03
+    assert speed_error(bad, counts, t_true) > 5 * speed_error(out, counts[keep], t_true[keep])
+    assert any("samples dropped" in w for w in tb.warnings())
+
+
+def test_polling_with_a_wide_spread_is_no_cause_for_alarm():
+    rng = np.random.default_rng(2)
+    n, period = 8000, 5e-3
+    t_true = np.arange(n) * period + np.clip(rng.normal(0, 1.5e-3, n), -2.2e-3, 2.2e-3)
+    us = np.rint(t_true * 1e6).astype(np.int64)
+    counts = np.floor(revolutions_pulses(t_true)).astype(np.int64)
+    out, keep, tb = decide_time_base(T0_NS + us * 1000, [counts], "counters.log")
+    assert tb.method == "as_written" and keep.all()
+    assert tb.jitter_us > 0.25 * 5000
+    assert not tb.warnings(), tb.warnings()

@@ -1,0 +1,60 @@
+"""The ``trispec-process`` command line: one thin click module per command.
+
+``run`` (:mod:`trispec.cli.run`), ``simulate`` (:mod:`trispec.cli.simulate`), ``model``
+(:mod:`trispec.cli.model`) and ``invert`` (:mod:`trispec.cli.invert`).  The group
+loads a command's module only when that command runs (or shows its own help), and
+each command imports the library it wraps inside its body, so
+``trispec-process --help`` starts at once (click's lazy-loading pattern).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import click
+
+from .. import __version__
+
+#: command -> (module:attribute, the short help shown by ``trispec-process --help``).
+COMMANDS = {
+    "run": ("trispec.cli.run:run",
+            "Process the raw campaign CAMPAIGN into OUT (classifier.csv, curves, KML/KMZ...)."),
+    "simulate": ("trispec.cli.simulate:simulate",
+                 "Write a simulated raw campaign to OUT/campaign and its truth to OUT/truth."),
+    "model": ("trispec.cli.model:model",
+              "Run the friction model of the thesis (contact, Stribeck, traction)."),
+    "invert": ("trispec.cli.invert:invert",
+               "Invert the friction model for the layer behind a traction curve TSV."),
+}
+
+
+class LazyGroup(click.Group):
+    """A group whose commands are imported when used (``COMMANDS``)."""
+
+    def list_commands(self, ctx):
+        """Names of the commands, in ``COMMANDS`` order (nothing imported)."""
+        return list(COMMANDS)
+
+    def get_command(self, ctx, name):
+        """Import and return the command ``name`` (None if there is none)."""
+        if name not in COMMANDS:
+            return None
+        module, attr = COMMANDS[name][0].split(":")
+        return getattr(importlib.import_module(module), attr)
+
+    def format_commands(self, ctx, formatter):
+        """The command list of ``--help`` from the short helps, importing nothing."""
+        rows = [(name, help_) for name, (_, help_) in COMMANDS.items()]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=LazyGroup)
+@click.version_option(__version__, prog_name="trispec-process")
+def cli():
+    """Process TriSpec tribometer campaigns into checked traction curves."""
+
+
+def main():
+    """Console-script entry point."""
+    cli()

@@ -1,0 +1,351 @@
+"""``trispec-process model ...``: the friction model of the thesis for engineers.
+
+Thin commands over :mod:`trispec.model`: they parse options, call one model function
+and write its result (JSON to stdout, or CSV + PNG written atomically).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import click
+
+CONTACT_KEYS = {
+    "semi_axis_x_m": "semi-axis of the contact ellipse along x, the rolling direction of body 1 "
+    "(thesis a) [m]",
+    "semi_axis_y_m": "semi-axis of the contact ellipse along y, lateral (thesis b) [m]",
+    "mean_pressure_pa": "mean Hertz pressure p_m = F_N / (pi a b) [Pa] (Eq. E.4)",
+    "max_pressure_pa": "maximum Hertz pressure p_0 = 1.5 p_m [Pa] (Eq. E.5)",
+    "approach_m": "normal approach (mutual indentation) of the two bodies delta [m] (Eq. E.3)",
+    "area_m2": "nominal contact area pi a b [m^2]",
+    "ellipticity_ratio": "kappa = a / b [-]",
+    "radius_x_m": "combined principal radius R_x along the ellipse's x axis [m] (Eq. E.15/E.16)",
+    "radius_y_m": "combined principal radius R_y along the ellipse's y axis [m]",
+    "ellipse_angle_deg": "angle from body 1's x axis to the ellipse's x axis [deg] "
+    "(0 without attack angle)",
+    "normal_load_n": "the normal load used [N]",
+    "reduced_modulus_pa": "the reduced modulus E' used [Pa]",
+    "attack_angle_deg": "the attack angle used [deg]",
+    "approximation": "'exact' (elliptic integrals solved exactly) or 'reussner' (Eq. E.10-E.12)",
+}
+
+
+def _keys_help(keys: dict[str, str]) -> str:
+    return "\n\n".join(f"  {k}: {v}" for k, v in keys.items())
+
+
+@click.group(name="model")
+def model():
+    """Run the mixed-lubrication friction model of the thesis (Hertz, EHL, asperities)."""
+
+
+@model.command(
+    name="contact",
+    help=(
+        "Hertz contact of two ellipsoidal bodies (thesis App. E).\n\n"
+        "Radii in metres: 'inf' for a flat direction, negative for a concave surface. "
+        "Body 1 is e.g. the wheel (R1X in the rolling direction), body 2 the rail; "
+        "with --attack-angle body 2's axes are turned by that angle.\n\n"
+        "Prints one JSON object with the keys:\n\n" + _keys_help(CONTACT_KEYS)
+    ),
+)
+@click.option("--r1x", type=float, required=True, help="Radius of body 1 in x (rolling) [m].")
+@click.option("--r1y", type=float, required=True, help="Radius of body 1 in y [m].")
+@click.option("--r2x", type=float, required=True, help="Radius of body 2 in its x [m].")
+@click.option("--r2y", type=float, required=True, help="Radius of body 2 in its y [m].")
+@click.option("--load", type=float, required=True, help="Normal load F_N [N].")
+@click.option(
+    "--reduced-modulus",
+    type=float,
+    default=None,
+    help="Reduced modulus E' [Pa]; default steel on steel, 230.8 GPa.",
+)
+@click.option(
+    "--attack-angle",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Angle between the principal axes of the bodies [deg].",
+)
+@click.option(
+    "--approximation",
+    type=click.Choice(["exact", "reussner"]),
+    default="exact",
+    show_default=True,
+    help="Elliptic integrals exact or as Eq. E.10-E.12.",
+)
+def contact(r1x, r1y, r2x, r2y, load, reduced_modulus, attack_angle, approximation):
+    """Print the Hertz contact as JSON (help text in the decorator)."""
+    from trispec.model.contact import STEEL_REDUCED_MODULUS, contact_of_bodies
+    from trispec.model.errors import ModelInputError
+
+    e = STEEL_REDUCED_MODULUS if reduced_modulus is None else reduced_modulus
+    try:
+        c = contact_of_bodies(
+            r1x, r1y, r2x, r2y, load, e, math.radians(attack_angle), approximation
+        )
+    except ModelInputError as exc:
+        raise click.BadParameter(str(exc)) from exc
+    out = {
+        "semi_axis_x_m": float(c.semi_axis_x),
+        "semi_axis_y_m": float(c.semi_axis_y),
+        "mean_pressure_pa": float(c.mean_pressure),
+        "max_pressure_pa": float(c.max_pressure),
+        "approach_m": float(c.approach),
+        "area_m2": float(c.area),
+        "ellipticity_ratio": float(c.ellipticity_ratio),
+        "radius_x_m": float(c.radius_x),
+        "radius_y_m": float(c.radius_y),
+        "ellipse_angle_deg": math.degrees(float(c.ellipse_angle)),
+        "normal_load_n": float(load),
+        "reduced_modulus_pa": float(e),
+        "attack_angle_deg": float(attack_angle),
+        "approximation": approximation,
+    }
+    click.echo(json.dumps(out, indent=2))
+
+
+CURVE_COLUMNS = {
+    "sum_velocity_m_s": "sum velocity v+ [m/s]",
+    "slip": "slide-to-roll ratio S = 2|v1 - v2|/(v1 + v2) [-] (Eq. 3.21)",
+    "cof": "coefficient of friction f [-] (Eq. 3.31)",
+    "separation_ratio": "h_c / sigma, film thickness over roughness deviation [-]",
+    "film_thickness_m": "central film thickness h_c [m] (Eq. 3.19)",
+    "separation_m": "separation h_s of the surfaces [m]",
+    "asperity_load_fraction": "F_C / F_N, load share of the asperities [-]",
+    "hydrodynamic_pressure_pa": "P_H = F_H / A_nom [Pa]",
+    "friction_boundary_n": "boundary-layer friction force F_f,BL [N] (Eq. 3.29)",
+    "friction_hydrodynamic_n": "fluid friction force F_f,EHL [N] (Eq. 3.25)",
+}
+
+
+def _load_parameters(sets, params_file, overrides, load):
+    """Merge named sets, a TOML file and KEY=VALUE overrides into one TriboSystem."""
+    import tomllib
+
+    from trispec.model.errors import ModelInputError
+    from trispec.model.mixed import TriboSystem
+    from trispec.model.parameters import merge_parameter_sets
+
+    names = list(sets)
+    file_params: dict = {}
+    if params_file is not None:
+        with open(params_file, "rb") as fh:
+            file_params = tomllib.load(fh)
+        names = list(file_params.pop("sets", [])) + names
+    if not names and not file_params:
+        names = ["table_3_1"]
+    try:
+        merged = merge_parameter_sets(*names, file_params)
+        given: dict = {}
+        for item in overrides:
+            if "=" not in item:
+                raise click.BadParameter(f"--set-param expects KEY=VALUE, got {item!r}.")
+            key, value = item.split("=", 1)
+            given[key.strip()] = None if value.strip().lower() == "none" else float(value)
+        if load is not None:
+            given["normal_load"] = load
+        merged = merge_parameter_sets(merged, given)
+        return TriboSystem.from_mapping(merged), merged
+    except (ModelInputError, ValueError, KeyError) as exc:
+        raise click.BadParameter(str(exc)) from exc
+
+
+def _provenance(command: str, params: dict) -> list[str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        ver = version("trispec-process")
+    except PackageNotFoundError:  # pragma: no cover - not installed
+        ver = "unknown"
+    clean = {k: v for k, v in params.items() if k != "source"}
+    return [
+        f"# trispec-process {ver}: model {command}",
+        f"# parameters: {json.dumps(clean, sort_keys=True, default=str)}",
+    ]
+
+
+def _write_curve(state, out_dir, stem, command, params, x_key):
+    import csv
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from trispec.atomic import atomic_open, atomic_path
+
+    out = Path(out_dir)
+    cols = {
+        "sum_velocity_m_s": state.sum_velocity,
+        "slip": state.slip,
+        "cof": state.coefficient_of_friction,
+        "separation_ratio": state.separation_ratio,
+        "film_thickness_m": state.film_thickness,
+        "separation_m": state.separation,
+        "asperity_load_fraction": state.load_fraction_asperities,
+        "hydrodynamic_pressure_pa": state.hydrodynamic_pressure,
+        "friction_boundary_n": state.friction_boundary,
+        "friction_hydrodynamic_n": state.friction_hydrodynamic,
+    }
+    csv_path = out / f"{stem}.csv"
+    with atomic_open(csv_path, "w") as fh:
+        for line in _provenance(command, params):
+            fh.write(line + "\n")
+        w = csv.writer(fh)
+        w.writerow(list(cols))
+        for row in zip(*(np.ravel(c) for c in cols.values()), strict=True):
+            w.writerow([f"{float(v):.9g}" for v in row])
+    png_path = out / f"{stem}.png"
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    x = np.ravel(cols[x_key])
+    ax.plot(x, np.ravel(state.coefficient_of_friction), "k-", label="f")
+    ax.set_ylabel("coefficient of friction f [-]")
+    ax2 = ax.twinx()
+    ax2.plot(x, np.ravel(state.separation_ratio), "b--", label="h_c/sigma")
+    ax2.set_ylabel("separation h_c / sigma [-]", color="b")
+    if x_key == "sum_velocity_m_s":
+        ax.set_xscale("log")
+        ax.set_xlabel("sum velocity v+ [m/s]")
+        ax2.set_yscale("log")
+    else:
+        ax.set_xlabel("slip S [-]")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    with atomic_path(png_path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120)
+    plt.close(fig)
+    return csv_path, png_path
+
+
+_COMMON = [
+    click.option(
+        "--set",
+        "sets",
+        multiple=True,
+        help="Named parameter set (trispec.model.parameters), repeatable, applied in order; "
+        "default table_3_1.",
+    ),
+    click.option(
+        "--params",
+        "params_file",
+        type=click.Path(exists=True, dir_okay=False),
+        default=None,
+        help="TOML file of TriboSystem keys (SI units); an optional 'sets = [...]' list names "
+        "the sets it builds on.",
+    ),
+    click.option(
+        "--set-param",
+        "overrides",
+        multiple=True,
+        metavar="KEY=VALUE",
+        help="Override one parameter (SI), repeatable.",
+    ),
+    click.option(
+        "--load", type=float, default=None, help="Normal load F_N [N] (overrides the set)."
+    ),
+    click.option(
+        "--points",
+        type=click.IntRange(2, 100_000),
+        default=200,
+        show_default=True,
+        help="Number of curve points.",
+    ),
+    click.option(
+        "--out-dir",
+        type=click.Path(file_okay=False),
+        required=True,
+        help="Folder for <stem>.csv and <stem>.png (written atomically).",
+    ),
+]
+
+
+def _common(f):
+    for opt in reversed(_COMMON):
+        f = opt(f)
+    return f
+
+
+def _columns_help():
+    return _keys_help(CURVE_COLUMNS)
+
+
+@model.command(
+    name="stribeck",
+    help=(
+        "Stribeck curve f(v+) of the mixed-lubrication model (thesis section 3.1) at one slip, "
+        "solved in one vectorised call.\n\nWrites <stem>.csv (two '#' provenance lines: "
+        "software version and the parameters used; then these columns) and <stem>.png:\n\n"
+        + _columns_help()
+    ),
+)
+@_common
+@click.option(
+    "--v-min", type=float, default=1e-4, show_default=True, help="Lowest sum velocity [m/s]."
+)
+@click.option(
+    "--v-max", type=float, default=100.0, show_default=True, help="Highest sum velocity [m/s]."
+)
+@click.option(
+    "--slip",
+    type=click.FloatRange(0, 2),
+    default=2.0,
+    show_default=True,
+    help="Slide-to-roll ratio S [-] (2: simple sliding).",
+)
+@click.option("--stem", default="stribeck", show_default=True, help="Output file name stem.")
+def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, slip, stem):
+    """Write a Stribeck curve (help text in the decorator)."""
+    import numpy as np
+
+    from trispec.model.errors import ConvergenceError, ModelInputError
+    from trispec.model.mixed import stribeck_curve
+
+    if not 0 < v_min < v_max:
+        raise click.BadParameter(f"Need 0 < --v-min < --v-max, got {v_min} and {v_max}.")
+    system, params = _load_parameters(sets, params_file, overrides, load)
+    try:
+        st = stribeck_curve(system, np.geomspace(v_min, v_max, points), slip)
+    except (ModelInputError, ConvergenceError) as exc:
+        raise click.ClickException(str(exc)) from exc
+    csv_path, png_path = _write_curve(st, out_dir, stem, "stribeck", params, "sum_velocity_m_s")
+    click.echo(f"wrote {csv_path} and {png_path}")
+
+
+@model.command(
+    name="traction",
+    help=(
+        "Traction curve f(S) of the mixed-lubrication model (thesis section 3.1.6.2) at one sum "
+        "velocity, solved in one vectorised call.\n\nWrites <stem>.csv (two '#' provenance lines, "
+        "then these columns) and <stem>.png:\n\n" + _columns_help()
+    ),
+)
+@_common
+@click.option("--sum-velocity", type=float, required=True, help="Sum velocity v+ [m/s].")
+@click.option(
+    "--slip-max",
+    type=click.FloatRange(0, 2, min_open=True),
+    default=2.0,
+    show_default=True,
+    help="Largest slide-to-roll ratio [-].",
+)
+@click.option("--stem", default="traction", show_default=True, help="Output file name stem.")
+def traction(sets, params_file, overrides, load, points, out_dir, sum_velocity, slip_max, stem):
+    """Write a traction curve (help text in the decorator)."""
+    import numpy as np
+
+    from trispec.model.errors import ConvergenceError, ModelInputError
+    from trispec.model.mixed import traction_curve
+
+    if not sum_velocity > 0:
+        raise click.BadParameter(f"--sum-velocity must be positive [m/s], got {sum_velocity}.")
+    system, params = _load_parameters(sets, params_file, overrides, load)
+    try:
+        st = traction_curve(system, np.linspace(0.0, slip_max, points), sum_velocity)
+    except (ModelInputError, ConvergenceError) as exc:
+        raise click.ClickException(str(exc)) from exc
+    csv_path, png_path = _write_curve(st, out_dir, stem, "traction", params, "slip")
+    click.echo(f"wrote {csv_path} and {png_path}")

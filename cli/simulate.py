@@ -1,0 +1,48 @@
+"""``trispec-process simulate OUT``: a simulated raw campaign and its ground truth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.command()
+@click.argument("out", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--seed", type=int, default=1, show_default=True)
+@click.option("--nights", type=click.IntRange(1, 100), default=2, show_default=True)
+@click.option("--runs-per-night", type=click.IntRange(1, 100), default=2, show_default=True)
+@click.option("--duration-s", type=click.FloatRange(10, 6 * 3600), default=120.0,
+              show_default=True, help="Length of each run [s].")
+@click.option("--realities", default="all", show_default=True,
+              help="'all', 'none' or a comma list of part-C realities to switch on.")
+@click.option("--video/--no-video", default=True, show_default=True,
+              help="Write camera-1 AVI segments.")
+@click.option("--step-s", type=float, default=1.5, show_default=True,
+              help="Recorder: time of one of the four steps of a cycle [s] (1.0-2.0).")
+@click.option("--slip-max-pct", type=float, default=None,
+              help="Recorder: largest nominal slip [%] (up to 20; default 11 km/h of "
+                   "speed difference).")
+@click.option("--train-speed-kmh", type=float, default=80.0, show_default=True,
+              help="Recorder: nominal train speed [km/h] (30-108).")
+@click.option("--normal-force-n", type=float, default=1200.0, show_default=True,
+              help="Recorder: normal-force set point [N].")
+@click.option("--adcs-rate-hz", type=float, default=1000.0, show_default=True,
+              help="Recorder: true adcs.log rate [Hz] (999.5-1000.5; stamps exact).")
+@click.option("--gps-rate-hz", type=float, default=10.0, show_default=True,
+              help="Recorder: wissel.gpslog rate [Hz].")
+def simulate(out, seed, nights, runs_per_night, duration_s, realities, video, step_s,
+             slip_max_pct, train_speed_kmh, normal_force_n, adcs_rate_hz, gps_rate_hz):
+    """Write a simulated raw campaign to OUT/campaign and its ground truth to OUT/truth."""
+    from ..simulator import SimConfig, SimConfigError, simulate_campaign
+
+    try:
+        cfg = SimConfig.from_options(
+            seed=seed, nights=nights, runs_per_night=runs_per_night, duration_s=duration_s,
+            realities=realities, video=video, step_s=step_s, slip_max_pct=slip_max_pct,
+            train_speed_kmh=train_speed_kmh, normal_force_n=normal_force_n,
+            adcs_rate_hz=adcs_rate_hz, gps_rate_hz=gps_rate_hz)
+    except SimConfigError as exc:
+        raise click.UsageError(str(exc)) from None
+    res = simulate_campaign(out, cfg)
+    click.echo(f"campaign: {res.campaign_dir}\ntruth:    {res.truth_dir}")

@@ -1,0 +1,251 @@
+"""Incremental, resumable batch processing: the manifest and the per-run records.
+
+The manifest
+------------
+``OUT/manifest.json`` records, per run, a *key*: the SHA-256 over the content hashes of
+every input file of the run (all files below the run directory, the campaign
+``calibration.toml`` and the night's), the processing configuration and the software
+version.  A run whose key is unchanged and whose record exists is not processed again;
+a changed one is redone; ``--force`` redoes all.  The manifest also keeps, once, the
+wall-clock times of each invocation and of each run's processing: the only place where
+outputs depend on when they were made.
+
+The per-run record
+------------------
+``OUT/<night>/<run>/run.json`` holds what the campaign stage needs from a run without
+reprocessing it: status, error, classifier rows, log issues, notes, metadata and the GPS
+track (decimated to 1 Hz) for the KMZ.  It is written after the run's other outputs and
+before the manifest entry: a run killed anywhere before its manifest entry is simply
+redone by the next invocation.
+
+Every file is written atomically; temporary files a killed process left behind
+(``.<name>.<random>.tmp``) are removed when the next invocation starts.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .ingest.campaign import RunSpec
+from .atomic import atomic_write_text
+from .pipeline.config import Config
+from .pipeline.results import RunResult
+
+MANIFEST = "manifest.json"
+RECORD = "run.json"
+_HASH_BLOCK = 1 << 22
+
+
+def file_sha256(path: Path) -> str:
+    """Content hash of a file."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        while True:
+            block = fh.read(_HASH_BLOCK)
+            if not block:
+                break
+            h.update(block)
+    return h.hexdigest()
+
+
+def input_hashes(spec: RunSpec, campaign_calibration: Path,
+                 known: dict | None = None) -> dict[str, dict]:
+    """Content hash of every input file of a run, by path relative to the campaign.
+
+    Returns ``{relative path: {"sha256", "size", "mtime_ns"}}``.  ``known`` is the same
+    mapping from the previous manifest: a file whose size and modification time are
+    unchanged keeps its stored hash instead of being read again (what make and rsync
+    do), so an unchanged archive is not re-read in full on every invocation.  A file
+    with the same content but a new time stamp is re-hashed and found unchanged.
+    """
+    files = [p for p in sorted(spec.path.rglob("*")) if p.is_file()]
+    files.append(Path(campaign_calibration))
+    if spec.night_calibration is not None:
+        files.append(spec.night_calibration)
+    root = Path(campaign_calibration).parent
+    known = known or {}
+    out = {}
+    for p in files:  # one iteration per file
+        try:
+            rel = str(p.relative_to(root))
+        except ValueError:
+            rel = str(p)
+        try:
+            st = p.stat()
+            old = known.get(rel)
+            if (isinstance(old, dict) and old.get("size") == st.st_size
+                    and old.get("mtime_ns") == st.st_mtime_ns and old.get("sha256")):
+                digest = old["sha256"]
+            else:
+                digest = file_sha256(p)
+            out[rel] = {"sha256": digest, "size": st.st_size, "mtime_ns": st.st_mtime_ns}
+        except OSError as exc:  # unreadable: part of the key, the run will report it
+            out[rel] = {"sha256": f"unreadable: {exc.strerror}", "size": -1, "mtime_ns": -1}
+    return out
+
+
+def run_key(spec: RunSpec, campaign_calibration: Path, cfg: Config,
+            known: dict | None = None, outputs: dict | None = None) -> tuple[str, dict]:
+    """(key, input hashes) of a run: input contents, configuration, software version
+    and the per-run outputs asked for (``outputs``: which of pictures, clips, MCAP
+    were skipped, the clip mode), so that a run first made with ``--skip pictures`` gets
+    its pictures when asked again without it.
+    """
+    hashes = input_hashes(spec, campaign_calibration, known)
+    doc = {"inputs": {k: v["sha256"] for k, v in hashes.items()}, "config": cfg.as_dict(),
+           "version": __version__, "outputs": outputs or {}}
+    key = hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+    return key, hashes
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+class Manifest:
+    """The ``OUT/manifest.json`` of an output directory."""
+
+    def __init__(self, out_dir: Path):
+        self.path = Path(out_dir) / MANIFEST
+        self.doc = {"software": "trispec-process", "runs": {}, "invocations": []}
+        if self.path.is_file():
+            try:
+                self.doc = json.loads(self.path.read_text(encoding="utf-8"))
+            except (json.JSONDecodeError, UnicodeDecodeError):
+                self.doc = {"software": "trispec-process", "runs": {}, "invocations": [],
+                            "note": "previous manifest unreadable: everything redone"}
+
+    def entry(self, run_id: str) -> dict | None:
+        """The stored entry of a run, if any."""
+        return self.doc["runs"].get(run_id)
+
+    def is_current(self, run_id: str, key: str, out_dir: Path, night: str, run: str) -> bool:
+        """True when the run's key is unchanged and its record exists."""
+        e = self.entry(run_id)
+        return bool(e and e.get("key") == key and (record_path(out_dir, night, run)).is_file())
+
+    def record_run(self, run_id: str, key: str, hashes: dict, status: str,
+                   started: str) -> None:
+        """Store a processed run's entry and save the manifest."""
+        self.doc["runs"][run_id] = {"key": key, "status": status, "inputs": hashes,
+                                    "version": __version__, "processed_started": started,
+                                    "processed_finished": _now()}
+        self.save()
+
+    def start_invocation(self, argv: dict) -> None:
+        """Note when and how this invocation started."""
+        self.doc.setdefault("invocations", []).append({"started": _now(), **argv})
+        self.save()
+
+    def finish_invocation(self, summary: dict) -> None:
+        """Note when this invocation ended and what it did."""
+        inv = self.doc.setdefault("invocations", [{}])
+        inv[-1].update({"finished": _now(), **summary})
+        self.save()
+
+    def save(self) -> None:
+        """Write atomically."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(self.path, json.dumps(self.doc, indent=1, sort_keys=True) + "\n")
+
+
+def record_path(out_dir: Path, night: str, run: str) -> Path:
+    """Where the run record lives."""
+    return Path(out_dir) / night / run / RECORD
+
+
+def _clean(obj):
+    """JSON-safe copy: NaN -> None, numpy scalars -> Python."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return None if math.isnan(f) or math.isinf(f) else f
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    return obj
+
+
+def record_of(res) -> dict:
+    """The per-run record of a :class:`~trispec.pipeline.runner.RunResult`."""
+    gps = res.signals.get("gps") if isinstance(res.signals, dict) else None
+    track = None
+    if gps is not None and len(gps.get("utc_ns", [])):
+        t = np.asarray(gps["utc_ns"])
+        # one point a second is plenty for a track line in Google Earth
+        keep = np.concatenate([[True], np.diff(t // 1_000_000_000) > 0])
+        track = {k: np.asarray(v)[keep] for k, v in gps.items()}
+    return _clean({"night": res.night, "run": res.run, "status": res.status,
+                   "error": res.error, "rows": res.rows, "log_issues": res.log_issues,
+                   "notes": [n for n in res.notes if "\n" not in n],
+                   "metadata": res.metadata, "gps": track,
+                   "time_base": res.time_base, "warnings": res.warnings})
+
+
+def write_record(out_dir: Path, res) -> None:
+    """Write the run record (atomically)."""
+    atomic_write_text(record_path(out_dir, res.night, res.run),
+                      json.dumps(record_of(res), indent=1, sort_keys=True) + "\n")
+
+
+def load_record(out_dir: Path, night: str, run: str):
+    """A light :class:`~trispec.pipeline.runner.RunResult` from a stored record.
+
+    ``curves`` stay empty (they are on disk as TSV) and ``cached`` is True, so the
+    writers leave the run's own files as they are.
+    """
+    doc = json.loads(record_path(out_dir, night, run).read_text(encoding="utf-8"))
+    rows = [{k: (np.nan if v is None else v) for k, v in r.items()} for r in doc["rows"]]
+    for r in rows:  # frame columns: keep empty as None for the Int64 column
+        for cam in (1, 2, 3):
+            for end in ("start", "stop"):
+                k = f"frame{cam}_{end}"
+                if k in r and isinstance(r[k], float) and math.isnan(r[k]):
+                    r[k] = None
+    res = RunResult(doc["night"], doc["run"], doc["status"], doc["error"], rows, {},
+                    doc["log_issues"], doc["notes"], doc["metadata"])
+    if doc.get("gps"):
+        res.signals = {"gps": {k: np.asarray([np.nan if x is None else x for x in v])
+                               for k, v in doc["gps"].items()}}
+        res.signals["gps"]["utc_ns"] = res.signals["gps"]["utc_ns"].astype(np.int64)
+    res.time_base = doc.get("time_base") or {}
+    res.warnings = list(doc.get("warnings") or [])
+    res.cached = True
+    return res
+
+
+def remove_run_outputs(out_dir: Path, night: str, run: str) -> None:
+    """Remove a run's previous outputs before it is redone (stale curves go too)."""
+    d = Path(out_dir) / night / run
+    if d.is_dir():
+        shutil.rmtree(d)
+
+
+def remove_stale_temporaries(out_dir: Path, campaign_root: Path | None = None) -> int:
+    """Delete ``.<name>.<random>.tmp`` files left by a killed process; return the count.
+
+    Nothing below ``campaign_root`` is touched, even when the campaign lies inside OUT.
+    """
+    n = 0
+    guard = Path(campaign_root).resolve() if campaign_root is not None else None
+    for p in Path(out_dir).rglob(".*.tmp"):
+        if guard is not None and (p.resolve() == guard or guard in p.resolve().parents):
+            continue
+        if p.is_file():
+            p.unlink()
+            n += 1
+    return n

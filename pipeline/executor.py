@@ -1,0 +1,70 @@
+"""Where the runs are processed: in this process, a local pool, or a dask cluster.
+
+:func:`execute` yields the :class:`~trispec.pipeline.results.RunResult` of every task
+as it finishes; :func:`mapper` gives an ordered ``map(func, tasks)`` over the same
+resources for other per-curve work (the rheology fits).
+"""
+
+from __future__ import annotations
+
+import contextlib
+from concurrent.futures import ProcessPoolExecutor
+
+from .run import process_run
+
+
+def execute(tasks, workers: int, scheduler: str | None):
+    """Yield RunResults of ``tasks`` as they finish: here, on a local process pool, or
+    on a dask.distributed cluster (``scheduler`` address).
+    """
+    if scheduler:
+        try:
+            from dask.distributed import Client, as_completed
+        except ImportError as exc:  # pragma: no cover - dask is a declared dependency
+            raise RuntimeError("--scheduler needs dask.distributed: pip install "
+                               "'trispec-process[scale]'") from exc
+        client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
+        try:
+            futures = [client.submit(process_run, *t, pure=False) for t in tasks]
+            for fut in as_completed(futures):
+                yield fut.result()
+        finally:
+            if client is not scheduler:
+                client.close()
+    elif workers > 1 and len(tasks) > 1:
+        from concurrent.futures import as_completed as cf_completed
+
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futs = [pool.submit(process_run, *t) for t in tasks]
+            for fut in cf_completed(futs):
+                yield fut.result()
+    else:
+        for t in tasks:
+            yield process_run(*t)
+
+
+@contextlib.contextmanager
+def mapper(workers: int, scheduler):
+    """A ``map(func, tasks)`` over the run executor's resources: here, a local
+    process pool, or a dask.distributed cluster (results in task order).
+    """
+    if scheduler:
+        from dask.distributed import Client
+
+        client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
+        try:
+            yield lambda func, tasks: client.gather(client.map(func, list(tasks), pure=False))
+        finally:
+            if client is not scheduler:
+                client.close()
+    elif workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            def pmap(func, tasks):
+                tasks = list(tasks)
+                return list(pool.map(func, tasks,
+                                     chunksize=max(1, len(tasks) // (4 * workers))))
+            yield pmap
+    else:
+        yield None
+
+

@@ -1,0 +1,185 @@
+"""One run, the unit of work: raw files -> checked, fitted curves (a :class:`RunResult`).
+
+:func:`process_run` never raises: a broken run comes back as a failed
+:class:`~trispec.pipeline.results.RunResult` with the file, line and what is wrong, so
+the other runs of the campaign still finish.  It is what the executor
+(:mod:`trispec.pipeline.executor`) maps over the runs, locally or on a cluster.
+"""
+
+from __future__ import annotations
+
+import os
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from ..ingest.calibration import CalibrationError, load_calibration
+from ..ingest.campaign import RunSpec
+from ..ingest.readers import LogError, MissingLogError, read_log
+from .config import Config
+from .cycles import cut_cycles
+from .diagnose import run_warnings
+from .fit import fit_traction_curves
+from .keypoints import key_points
+from .results import CurveData, RunResult
+from .sync import rd_to_wgs84, synchronise
+
+#: Logs a run cannot do without.
+REQUIRED_LOGS = ("adcs", "counters", "tacho")
+#: Logs a run may lack (no positions / no frame numbers then).
+OPTIONAL_LOGS = ("gps", "frames1", "frames2", "frames3")
+_KIND = {"adcs": "adcs", "counters": "counters", "tacho": "tacho", "gps": "gps",
+         "frames1": "frames", "frames2": "frames", "frames3": "frames"}
+
+
+class RunError(Exception):
+    """A run cannot be processed; the message names the file and line."""
+
+
+def read_run_logs(spec: RunSpec, cfg: Config) -> tuple[dict, dict]:
+    """Read every log of a run; returns (tables, issues).
+
+    Raises
+    ------
+    RunError
+        A required log is missing, has a bad header, or refuses more than
+        ``cfg.max_bad_line_fraction`` of its lines.
+    """
+    logs, issues = {}, {}
+    for key in REQUIRED_LOGS + OPTIONAL_LOGS:
+        path = spec.log_path(key)
+        try:
+            tab = read_log(path, _KIND[key])
+        except MissingLogError as exc:
+            if key in REQUIRED_LOGS:
+                raise RunError(f"{exc.path}: required log file not found") from None
+            issues[path.name] = "absent"
+            logs[key] = None
+            continue
+        except LogError as exc:
+            if key in REQUIRED_LOGS:
+                raise RunError(str(exc)) from None
+            issues[path.name] = f"unusable: {exc}"
+            logs[key] = None
+            continue
+        if tab.bad.count:
+            issues[path.name] = tab.bad.summary()
+        too_bad = tab.bad_fraction > cfg.max_bad_line_fraction or len(tab) < 2
+        if too_bad:
+            first = min(tab.bad.examples) if tab.bad.examples else None
+            where = f", line {first[0]}" if first else ""
+            msg = (f"{path}{where}: {tab.bad.count} of {tab.n_lines} lines refused "
+                   f"({tab.bad.summary()})" if tab.bad.count else
+                   f"{path}: fewer than two data lines")
+            if key in REQUIRED_LOGS:
+                raise RunError(msg)
+            issues[path.name] = "ignored: " + msg
+            logs[key] = None
+            continue
+        logs[key] = tab
+    return logs, issues
+
+
+def _run_toml(spec: RunSpec) -> dict:
+    if spec.run_toml is None:
+        return {}
+    import tomllib
+
+    try:
+        with open(spec.run_toml, "rb") as fh:
+            return tomllib.load(fh)
+    except (tomllib.TOMLDecodeError, OSError, UnicodeDecodeError):
+        return {"_error": "run.toml unreadable (metadata only, ignored)"}
+
+
+def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunResult:
+    """Raw files of one run -> checked, fitted curves.  Never raises."""
+    res = RunResult(spec.night, spec.run, "ok")
+    try:
+        calib = load_calibration(campaign_calibration, spec.night_calibration)
+        cal = calib.as_dict()
+        # sources relative to the campaign: outputs do not depend on where it is mounted
+        root = Path(campaign_calibration).parent
+        cal["sources"] = [os.path.relpath(p, root) for p in calib.sources]
+        res.metadata["calibration"] = cal
+        meta = _run_toml(spec)
+        res.metadata["run_toml"] = meta
+        logs, issues = read_run_logs(spec, cfg)
+        res.log_issues = issues
+        synced = synchronise(spec, logs, calib, cfg)
+        res.notes = list(synced.notes)
+        cut = cut_cycles(synced, cfg)
+        cycles = cut.cycles
+        res.signals = export_signals(synced, cut, logs.get("gps"), cfg)
+        del logs
+        _fit(cycles, cfg)
+        res.time_base = {k: tb.as_dict() for k, tb in synced.time_base.items()}
+        res.warnings = run_warnings([c.row for c in cycles], synced.time_base)
+        step = max(1, int(cfg.tsv_decimation))
+        for c in cycles:
+            row = dict(c.row)
+            row["track"] = str(meta.get("track", "")) if isinstance(meta, dict) else ""
+            row["direction"] = str(meta.get("direction", "")) if isinstance(meta, dict) else ""
+            res.rows.append(row)
+            if len(c.slip_pct):
+                tr = np.arange(0, c.n_traction, step)
+                br = np.arange(c.n_traction, len(c.slip_pct), step)
+                idx = np.concatenate([tr, br])
+                res.curves[c.seq] = CurveData(c.slip_pct[idx], c.cof[idx], len(tr))
+    except (CalibrationError, RunError, LogError) as exc:
+        res.status, res.error = "failed", str(exc)
+    except Exception as exc:  # a bug or an input we did not foresee: report, go on
+        res.status = "failed"
+        res.error = f"{spec.path}: unexpected {type(exc).__name__}: {exc}"
+        res.notes.append(traceback.format_exc(limit=8))
+    return res
+
+
+def export_signals(synced, cut, gps, cfg: Config) -> dict:
+    """Decimated synchronised signals for the exports (see :class:`RunResult`)."""
+    step = max(1, int(round(cfg.fs_hz / cfg.signals_hz)))
+    idx = np.arange(0, len(synced), step)
+    fx = synced.fx_n - cut.fx_zero_n
+    down = cut.wheel_down
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cof = np.where(down, fx / synced.fz_n, np.nan)
+    sig = {"utc_ns": synced.utc_ns(idx), "v_train_ms": synced.v_train_ms[idx],
+           "v_wheel_ms": synced.v_wheel_ms[idx], "v_cor_ms": synced.v_cor_ms[idx],
+           "slip_pct": synced.slip_pct[idx], "fx_n": fx[idx], "fy_n": synced.fy_n[idx],
+           "fz_n": synced.fz_n[idx], "cof": cof[idx], "distance_m": synced.distance_m[idx],
+           "wheel_down": down[idx]}
+    if gps is not None and len(gps):
+        ok = (gps.values["fix"] > 0) & np.isfinite(gps.values["rd_x_m"])
+        lat, lon = rd_to_wgs84(gps.values["rd_x_m"][ok], gps.values["rd_y_m"][ok])
+        order = np.argsort(gps.utc_ns[ok], kind="stable")
+        sig["gps"] = {"utc_ns": gps.utc_ns[ok][order], "rd_x_m": gps.values["rd_x_m"][ok][order],
+                      "rd_y_m": gps.values["rd_y_m"][ok][order], "lat": lat[order],
+                      "lon": lon[order], "fix": gps.values["fix"][ok][order]}
+    return sig
+
+
+def _fit(cycles, cfg: Config) -> None:
+    """Fit Eq. 5.2 and the key points into the rows of the valid cycles."""
+    valid = [c for c in cycles if c.valid and c.n_traction > 10]
+    if not valid:
+        return
+    slips = [c.traction[0] for c in valid]
+    cofs = [c.traction[1] for c in valid]
+    fits = fit_traction_curves(slips, cofs, config=cfg.fit)
+    kp = key_points(fits["fit_a"].to_numpy(), fits["fit_b"].to_numpy(),
+                    fits["fit_c"].to_numpy(),
+                    slip_max_pct=np.array([c.row["slip_max_pct"] for c in valid]))
+    for i, c in enumerate(valid):
+        f = fits.iloc[i].to_dict()
+        ok = bool(f.pop("fit_ok", True))
+        reason = f.pop("fit_reason", "")
+        c.row.update(f)
+        if ok:
+            c.row.update(kp.iloc[i].to_dict())
+        else:
+            c.reasons.append(reason or "fit_failed")
+            c.row["valid"] = False
+            c.row["reject_reason"] = ";".join(c.reasons)
+
+

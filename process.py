@@ -1,0 +1,186 @@
+"""The fixed sequence of a campaign run (like pvlib's ``ModelChain.run_model``).
+
+:func:`process_campaign`: manifest -> runs through the executor -> per-run writers ->
+record -> campaign reduction -> rheology -> campaign writers.  Each step is a function
+of the layer below; this module only orders them and owns OUT's bookkeeping
+(:mod:`trispec.manifest`).
+"""
+
+from __future__ import annotations
+
+import shutil
+import warnings
+from pathlib import Path
+
+from . import manifest as manifest_mod
+from .ingest.calibration import CalibrationError, load_calibration
+from .ingest.campaign import discover_campaign
+from .ingest.curves import read_curve_tsv
+from .pipeline.campaign import reduce
+from .pipeline.config import Config
+from .pipeline.executor import execute, mapper
+from .pipeline.results import CampaignResult
+from .pipeline.rheology import rheology_table
+from .reports.pictures import CurvePainter
+from .reports.report_html import write_report
+from .reports.rheology_table import write_rheology_table
+from .reports.writer import check_skip, write_outputs, write_run_outputs
+
+
+def _check_out_dir(campaign_root: Path, out_dir: Path) -> None:
+    c, o = campaign_root.resolve(), out_dir.resolve()
+    if o == c or c in o.parents:
+        raise ValueError(f"output directory {out_dir} lies inside the campaign {campaign_root}; "
+                         "the raw campaign is never written to: choose another -o")
+
+
+def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights=(),
+                     workers: int = 1, progress=None, skip=frozenset(), force: bool = False,
+                     scheduler=None, stage_progress=None, clip_mode: str = "overlay",
+                     clip_cameras=(1,)) -> CampaignResult:
+    """Process a campaign incrementally and write all outputs into ``out_dir``.
+
+    Parameters
+    ----------
+    campaign_dir, out_dir : path-like
+    cfg : Config, optional
+    nights : tuple of str
+        Night names or glob patterns to (re)process; the other nights keep their
+        stored outputs and still count in the campaign outputs (when empty: all).
+    workers : int
+        Local processes for the per-run stage (1: in this process).
+    progress : callable, optional
+        Called with each finished :class:`RunResult` (fresh or stored).
+    skip : set of str
+        Outputs to leave out (``clips``, ``pictures``, ``mcap``, ``report``), see
+        ``trispec.reports.writer.SKIPPABLE``.
+    force : bool
+        Redo every selected run even when its inputs are unchanged.
+    scheduler : str or dask.distributed.Client, optional
+        Send the per-run stage to this dask.distributed cluster; workers must see the
+        campaign at the same path.  Results come back to this process, which writes
+        every output (OUT need not be shared).
+    stage_progress : callable, optional
+        ``stage_progress(stage, done, total)`` for the writers' progress bars.
+
+    Notes
+    -----
+    See :mod:`trispec.manifest`: a run whose inputs, calibration, configuration
+    and software version are unchanged since the last invocation is not processed
+    again; a killed invocation is finished by the next one, with the same outputs.
+    """
+    cfg = cfg or Config()
+    skip = check_skip(skip)
+    campaign = discover_campaign(campaign_dir)
+    out_dir = Path(out_dir)
+    _check_out_dir(campaign.root, out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    manifest_mod.remove_stale_temporaries(out_dir, campaign.root)
+    manifest = manifest_mod.Manifest(out_dir)
+    manifest.start_invocation({"nights": list(nights), "force": force,
+                               "workers": workers, "scheduler": str(scheduler or "")})
+    selected = {r.run_id for r in discover_campaign(campaign_dir, tuple(nights)).runs}
+
+    run_outputs = {"skip": sorted(skip & {"pictures", "clips", "mcap"}),
+                   "clip_mode": clip_mode, "clip_cameras": list(clip_cameras)}
+    todo, keys = [], {}
+    for spec in campaign.runs:
+        if spec.run_id not in selected:
+            continue
+        known = (manifest.entry(spec.run_id) or {}).get("inputs")
+        key, hashes = manifest_mod.run_key(spec, campaign.calibration, cfg, known, run_outputs)
+        keys[spec.run_id] = (key, hashes)
+        if force or not manifest.is_current(spec.run_id, key, out_dir, spec.night, spec.run):
+            todo.append(spec)
+
+    painter = CurvePainter() if "pictures" not in skip and todo else None
+    started = manifest_mod._now()
+    tasks = [(spec, campaign.calibration, cfg) for spec in todo]
+    processed = []
+    for res in execute(tasks, workers, scheduler):
+        manifest_mod.remove_run_outputs(out_dir, res.night, res.run)
+        write_run_outputs(out_dir, res, skip, stage_progress, campaign=campaign,
+                          painter=painter, clip_mode=clip_mode,
+                          clip_cameras=tuple(clip_cameras))
+        manifest_mod.write_record(out_dir, res)
+        key, hashes = keys[res.run_id]
+        manifest.record_run(res.run_id, key, hashes, res.status, started)
+        processed.append(res.run_id)
+        if progress:
+            progress(res)
+
+    # the campaign stage always works from the stored records of every run, fresh or
+    # not: the same outputs whichever runs were redone, killed or skipped
+    results = []
+    for spec in campaign.runs:
+        if manifest_mod.record_path(out_dir, spec.night, spec.run).is_file():
+            res = manifest_mod.load_record(out_dir, spec.night, spec.run)
+            results.append(res)
+            if progress and spec.run_id in selected and spec.run_id not in processed:
+                progress(res)
+    result = reduce(campaign, results, cfg, out_dir, processed)
+    write_outputs(result, skip=skip, progress=stage_progress)
+    if "rheology" not in skip:
+        result.rheology = _rheology(out_dir, result, stage_progress, workers, scheduler)
+    if result.rheology is not None:
+        write_rheology_table(out_dir / "rheology.csv", result.rheology)
+    else:  # a rheology table of other curves would mislead: a skipped output is absent
+        (out_dir / "rheology.csv").unlink(missing_ok=True)
+    if "report" not in skip:
+        write_report(out_dir, result, progress=stage_progress)
+    elif (out_dir / "report").is_dir():
+        shutil.rmtree(out_dir / "report")
+    manifest.finish_invocation({"processed": processed,
+                                "failed": [r.run_id for r in result.failed]})
+    return result
+
+
+def _curve_loader(out_dir: Path):
+    """``curve_id -> (slip_pct, cof)`` from the stored curve TSVs of OUT.
+
+    The rheology stage needs the samples of curves of every run, also of runs that this
+    invocation did not redo (their curves live only in their TSV files): this is the one
+    place where OUT is read back, as the incremental design demands.
+    """
+    def load(curve_id):
+        night, run, seq = str(curve_id).split("/")
+        return read_curve_tsv(out_dir / night / run / "curves" / f"{int(seq):04d}.tsv")
+
+    return load
+
+
+def _rheology(out_dir: Path, result: CampaignResult, stage_progress, workers: int = 1,
+              scheduler=None):
+    """Invert the friction model for the representative and the low curves.
+
+    Returns the ``rheology.csv`` table (:func:`trispec.pipeline.rheology.rheology_table`;
+    None when there are no curves); the representative curves are the campaign's,
+    computed once in the reduction.  The measuring-wheel contact comes from the
+    campaign calibration (wheel and rail radii, steel); per-night gains do not change
+    the geometry.  The per-curve fits run on the ``workers`` processes or the dask
+    cluster the runs used; if those fail, the fits are done here (with a warning).
+    """
+    hook = stage_progress or (lambda *a: None)
+    hook("rheology", 0, 1)
+    try:
+        calib = load_calibration(result.campaign.calibration)
+    except CalibrationError:
+        calib = None
+    classifier = result.classifier
+    table = None
+    if len(classifier) and "valid" in classifier:
+        kw = dict(representative_fits=result.statistics.representative_fits,
+                  model=result.config.rheology.model,
+                  min_slip_pct=result.config.rheology.min_slip_pct)
+        load = _curve_loader(out_dir)
+        try:
+            with mapper(workers, scheduler) as pmap:
+                table = rheology_table(classifier, load, calib, mapper=pmap, **kw)
+        except Exception as exc:  # a lost worker or cluster: do the fits here instead
+            if workers <= 1 and not scheduler:
+                raise
+            warnings.warn(f"rheology: parallel fits failed ({exc!r}); fitting serially",
+                          stacklevel=2)
+            table = rheology_table(classifier, load, calib, **kw)
+    hook("rheology", 1, 1)
+    return table
