@@ -24,11 +24,14 @@ Every file is written atomically; temporary files a killed process left behind
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import hashlib
 import json
 import math
+import os
 import shutil
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -118,8 +121,18 @@ class Manifest:
         self.doc = {"software": "trispec-process", "runs": {}, "invocations": []}
         if self.path.is_file():
             try:
-                self.doc = json.loads(self.path.read_text(encoding="utf-8"))
-            except (json.JSONDecodeError, UnicodeDecodeError):
+                doc = json.loads(self.path.read_text(encoding="utf-8"))
+                ok = (isinstance(doc, dict) and isinstance(doc.get("runs"), dict)
+                      and isinstance(doc.get("invocations", []), list)
+                      and all(isinstance(v, dict) for v in doc["runs"].values()))
+            except (json.JSONDecodeError, UnicodeDecodeError, OSError):
+                ok = False
+            if ok:
+                doc.setdefault("invocations", [])
+                self.doc = doc
+            else:
+                warnings.warn(f"{self.path}: unreadable or not a manifest; it is rebuilt "
+                              "and every run is redone", stacklevel=2)
                 self.doc = {"software": "trispec-process", "runs": {}, "invocations": [],
                             "note": "previous manifest unreadable: everything redone"}
 
@@ -130,7 +143,7 @@ class Manifest:
     def is_current(self, run_id: str, key: str, out_dir: Path, night: str, run: str) -> bool:
         """True when the run's key is unchanged and its record exists."""
         e = self.entry(run_id)
-        return bool(e and e.get("key") == key and (record_path(out_dir, night, run)).is_file())
+        return bool(e and e.get("key") == key and readable_record(out_dir, night, run))
 
     def record_run(self, run_id: str, key: str, hashes: dict, status: str,
                    started: str) -> None:
@@ -228,24 +241,111 @@ def load_record(out_dir: Path, night: str, run: str):
     return res
 
 
-def remove_run_outputs(out_dir: Path, night: str, run: str) -> None:
-    """Remove a run's previous outputs before it is redone (stale curves go too)."""
+class RawDataError(ValueError):
+    """An output operation would touch a path of the raw campaign."""
+
+
+def _related(a: Path, b: Path) -> bool:
+    """True when ``a`` and ``b`` (resolved) are the same path or one contains the other."""
+    return a == b or a in b.parents or b in a.parents
+
+
+def guard_outside_campaign(path: Path, campaign_root: Path, what: str = "touch") -> None:
+    """Raise :class:`RawDataError` if ``path`` is, lies inside or contains the campaign.
+
+    Symbolic links are resolved on both sides, so a link from OUT into the campaign
+    counts as the campaign.  The raw data are never written, moved or deleted.
+    """
+    if campaign_root is None:
+        raise RawDataError(f"refusing to {what} {path}: campaign root unknown")
+    p, c = Path(path).resolve(), Path(campaign_root).resolve()
+    if _related(p, c):
+        raise RawDataError(f"refusing to {what} {path} (resolves to {p}): it is, contains or "
+                           f"lies inside the raw campaign {campaign_root} (resolves to {c})")
+
+
+def remove_run_outputs(out_dir: Path, night: str, run: str, campaign_root: Path) -> None:
+    """Remove a run's previous outputs before it is redone (stale curves go too).
+
+    Raises :class:`RawDataError` (nothing removed) if ``OUT/<night>/<run>`` is, contains
+    or lies inside ``campaign_root`` (symbolic links resolved).
+    """
     d = Path(out_dir) / night / run
-    if d.is_dir():
+    guard_outside_campaign(d, campaign_root, "remove")
+    if d.is_symlink():  # a link elsewhere: drop the link, never what it points to
+        d.unlink()
+    elif d.is_dir():
         shutil.rmtree(d)
 
 
 def remove_stale_temporaries(out_dir: Path, campaign_root: Path | None = None) -> int:
     """Delete ``.<name>.<random>.tmp`` files left by a killed process; return the count.
 
-    Nothing below ``campaign_root`` is touched, even when the campaign lies inside OUT.
+    Nothing at or below ``campaign_root`` is touched (nor even listed), even when the
+    campaign lies inside OUT; symbolic links are not followed.  Raises
+    :class:`RawDataError` if OUT itself is, or lies inside, the campaign.
     """
-    n = 0
+    out_dir = Path(out_dir)
     guard = Path(campaign_root).resolve() if campaign_root is not None else None
-    for p in Path(out_dir).rglob(".*.tmp"):
-        if guard is not None and (p.resolve() == guard or guard in p.resolve().parents):
-            continue
-        if p.is_file():
-            p.unlink()
-            n += 1
+    if guard is not None:
+        o = out_dir.resolve()
+        if o == guard or guard in o.parents:
+            raise RawDataError(f"refusing to clean {out_dir}: it lies inside the raw "
+                               f"campaign {campaign_root}")
+    n = 0
+    for dirpath, dirnames, filenames in os.walk(out_dir):
+        base = Path(dirpath)
+        if guard is not None:  # never descend into the campaign
+            dirnames[:] = [d for d in dirnames if (base / d).resolve() != guard]
+        for name in filenames:
+            if not (name.startswith(".") and name.endswith(".tmp")):
+                continue
+            p = base / name
+            if guard is not None and _related(p.resolve(), guard):
+                continue
+            if p.is_file() and not p.is_symlink():
+                p.unlink()
+                n += 1
     return n
+
+
+class OutLockedError(ValueError):
+    """Another invocation is writing into the same OUT."""
+
+
+@contextlib.contextmanager
+def locked(out_dir: Path):
+    """Hold the lock of ``out_dir`` for one invocation.
+
+    A second ``run`` into the same OUT is refused at once with
+    :class:`OutLockedError` instead of racing the first (its start-up clean-up would
+    remove the other's temporaries).  The lock is an advisory ``flock`` on the OUT
+    directory itself: no lock file is left, and the lock goes with the process however
+    it ends, so a killed run leaves no stale lock.
+    """
+    import fcntl
+
+    fd = os.open(out_dir, os.O_RDONLY)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise OutLockedError(
+                f"{out_dir}: another trispec-process run is writing into this output "
+                "directory; wait for it to finish or choose another -o") from None
+        yield
+    finally:
+        os.close(fd)
+
+
+def readable_record(out_dir: Path, night: str, run: str) -> bool:
+    """True when the run's stored record exists and can be read back."""
+    p = record_path(out_dir, night, run)
+    if not p.is_file():
+        return False
+    try:
+        load_record(out_dir, night, run)
+    except (OSError, ValueError, KeyError, TypeError):
+        warnings.warn(f"{p}: damaged run record; the run is processed again", stacklevel=2)
+        return False
+    return True

@@ -24,14 +24,45 @@ from .pipeline.rheology import rheology_table
 from .reports.pictures import CurvePainter
 from .reports.report_html import write_report
 from .reports.rheology_table import write_rheology_table
+from .reports.statistics_tables import STATISTICS_FILES
 from .reports.writer import check_skip, write_outputs, write_run_outputs
 
 
-def _check_out_dir(campaign_root: Path, out_dir: Path) -> None:
+#: top-level outputs of OUT besides the per-run folders (output contract B)
+_TOP_LEVEL = ("manifest.json", "classifier.csv", "runs.csv", "provenance.json",
+              "campaign.kml", "campaign.kmz", "rheology.csv", "report", *STATISTICS_FILES)
+_TOP_LEVEL_SUFFIXES = (".csv", ".kml", ".kmz", ".json")
+
+
+def _check_out_dir(campaign, out_dir: Path) -> None:
+    """Refuse a layout in which an output path could be, contain or lie in the campaign.
+
+    OUT inside the campaign is refused outright.  The campaign inside OUT is allowed
+    only when no output path -- ``OUT/<night>``, ``OUT/<night>/<run>`` of every run,
+    ``OUT/report``, the top-level files (or any ``OUT/*.csv|kml|kmz|json``) -- is, contains
+    or lies inside it: otherwise a night named like the campaign folder would put a
+    run's outputs into the raw data, and redoing that run would delete raw files.
+    Symbolic links are resolved.  Raises ``ValueError`` naming both paths (the CLI
+    exits 2).
+    """
+    campaign_root = campaign.root
     c, o = campaign_root.resolve(), out_dir.resolve()
     if o == c or c in o.parents:
         raise ValueError(f"output directory {out_dir} lies inside the campaign {campaign_root}; "
                          "the raw campaign is never written to: choose another -o")
+    paths = [out_dir / name for name in _TOP_LEVEL]
+    for spec in campaign.runs:
+        paths += [out_dir / spec.night, out_dir / spec.night / spec.run]
+    if o in c.parents and c.relative_to(o).parts[0].endswith(_TOP_LEVEL_SUFFIXES):
+        paths.append(out_dir / c.relative_to(o).parts[0])  # an output-file-like name
+    for path in dict.fromkeys(paths):
+        p = path.resolve()
+        if p == c or p in c.parents or c in p.parents:
+            raise ValueError(
+                f"output path {path} (resolves to {p}) would be, contain or lie inside the "
+                f"campaign {campaign_root} (resolves to {c}); the raw campaign is never "
+                "written to or deleted: choose an -o outside the campaign and not "
+                "containing it under a night, report or output-file name")
 
 
 def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights=(),
@@ -73,66 +104,74 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
     skip = check_skip(skip)
     campaign = discover_campaign(campaign_dir)
     out_dir = Path(out_dir)
-    _check_out_dir(campaign.root, out_dir)
+    _check_out_dir(campaign, out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    manifest_mod.remove_stale_temporaries(out_dir, campaign.root)
-    manifest = manifest_mod.Manifest(out_dir)
-    manifest.start_invocation({"nights": list(nights), "force": force,
-                               "workers": workers, "scheduler": str(scheduler or "")})
-    selected = {r.run_id for r in discover_campaign(campaign_dir, tuple(nights)).runs}
+    with manifest_mod.locked(out_dir):
+        manifest_mod.remove_stale_temporaries(out_dir, campaign.root)
+        manifest = manifest_mod.Manifest(out_dir)
+        manifest.start_invocation({"nights": list(nights), "force": force,
+                                   "workers": workers, "scheduler": str(scheduler or "")})
+        selected = {r.run_id for r in discover_campaign(campaign_dir, tuple(nights)).runs}
 
-    run_outputs = {"skip": sorted(skip & {"pictures", "clips", "mcap"}),
-                   "clip_mode": clip_mode, "clip_cameras": list(clip_cameras)}
-    todo, keys = [], {}
-    for spec in campaign.runs:
-        if spec.run_id not in selected:
-            continue
-        known = (manifest.entry(spec.run_id) or {}).get("inputs")
-        key, hashes = manifest_mod.run_key(spec, campaign.calibration, cfg, known, run_outputs)
-        keys[spec.run_id] = (key, hashes)
-        if force or not manifest.is_current(spec.run_id, key, out_dir, spec.night, spec.run):
-            todo.append(spec)
+        run_outputs = {"skip": sorted(skip & {"pictures", "clips", "mcap"}),
+                       "clip_mode": clip_mode, "clip_cameras": list(clip_cameras)}
+        todo, keys = [], {}
+        for spec in campaign.runs:
+            if spec.run_id not in selected:
+                continue
+            known = (manifest.entry(spec.run_id) or {}).get("inputs")
+            key, hashes = manifest_mod.run_key(spec, campaign.calibration, cfg, known, run_outputs)
+            keys[spec.run_id] = (key, hashes)
+            if force or not manifest.is_current(spec.run_id, key, out_dir, spec.night, spec.run):
+                todo.append(spec)
 
-    painter = CurvePainter() if "pictures" not in skip and todo else None
-    started = manifest_mod._now()
-    tasks = [(spec, campaign.calibration, cfg) for spec in todo]
-    processed = []
-    for res in execute(tasks, workers, scheduler):
-        manifest_mod.remove_run_outputs(out_dir, res.night, res.run)
-        write_run_outputs(out_dir, res, skip, stage_progress, campaign=campaign,
-                          painter=painter, clip_mode=clip_mode,
-                          clip_cameras=tuple(clip_cameras))
-        manifest_mod.write_record(out_dir, res)
-        key, hashes = keys[res.run_id]
-        manifest.record_run(res.run_id, key, hashes, res.status, started)
-        processed.append(res.run_id)
-        if progress:
-            progress(res)
-
-    # the campaign stage always works from the stored records of every run, fresh or
-    # not: the same outputs whichever runs were redone, killed or skipped
-    results = []
-    for spec in campaign.runs:
-        if manifest_mod.record_path(out_dir, spec.night, spec.run).is_file():
-            res = manifest_mod.load_record(out_dir, spec.night, spec.run)
-            results.append(res)
-            if progress and spec.run_id in selected and spec.run_id not in processed:
+        painter = CurvePainter() if "pictures" not in skip and todo else None
+        started = manifest_mod._now()
+        tasks = [(spec, campaign.calibration, cfg) for spec in todo]
+        processed = []
+        for res in execute(tasks, workers, scheduler):
+            manifest_mod.remove_run_outputs(out_dir, res.night, res.run, campaign.root)
+            write_run_outputs(out_dir, res, skip, stage_progress, campaign=campaign,
+                              painter=painter, clip_mode=clip_mode,
+                              clip_cameras=tuple(clip_cameras))
+            manifest_mod.write_record(out_dir, res)
+            key, hashes = keys[res.run_id]
+            manifest.record_run(res.run_id, key, hashes, res.status, started)
+            processed.append(res.run_id)
+            if progress:
                 progress(res)
-    result = reduce(campaign, results, cfg, out_dir, processed)
-    write_outputs(result, skip=skip, progress=stage_progress)
-    if "rheology" not in skip:
-        result.rheology = _rheology(out_dir, result, stage_progress, workers, scheduler)
-    if result.rheology is not None:
-        write_rheology_table(out_dir / "rheology.csv", result.rheology)
-    else:  # a rheology table of other curves would mislead: a skipped output is absent
-        (out_dir / "rheology.csv").unlink(missing_ok=True)
-    if "report" not in skip:
-        write_report(out_dir, result, progress=stage_progress)
-    elif (out_dir / "report").is_dir():
-        shutil.rmtree(out_dir / "report")
-    manifest.finish_invocation({"processed": processed,
-                                "failed": [r.run_id for r in result.failed]})
-    return result
+
+        # the campaign stage always works from the stored records of every run, fresh or
+        # not: the same outputs whichever runs were redone, killed or skipped
+        results = []
+        for spec in campaign.runs:
+            if manifest_mod.record_path(out_dir, spec.night, spec.run).is_file():
+                try:
+                    res = manifest_mod.load_record(out_dir, spec.night, spec.run)
+                except (OSError, ValueError, KeyError, TypeError):
+                    warnings.warn(f"{manifest_mod.record_path(out_dir, spec.night, spec.run)}:"
+                                  " damaged run record left out of the campaign outputs; "
+                                  "run again without --night to redo the run", stacklevel=2)
+                    continue
+                results.append(res)
+                if progress and spec.run_id in selected and spec.run_id not in processed:
+                    progress(res)
+        result = reduce(campaign, results, cfg, out_dir, processed)
+        write_outputs(result, skip=skip, progress=stage_progress)
+        if "rheology" not in skip:
+            result.rheology = _rheology(out_dir, result, stage_progress, workers, scheduler)
+        if result.rheology is not None:
+            write_rheology_table(out_dir / "rheology.csv", result.rheology)
+        else:  # a rheology table of other curves would mislead: a skipped output is absent
+            (out_dir / "rheology.csv").unlink(missing_ok=True)
+        if "report" not in skip:
+            write_report(out_dir, result, progress=stage_progress)
+        elif (out_dir / "report").is_dir():
+            manifest_mod.guard_outside_campaign(out_dir / "report", campaign.root, "remove")
+            shutil.rmtree(out_dir / "report")
+        manifest.finish_invocation({"processed": processed,
+                                    "failed": [r.run_id for r in result.failed]})
+        return result
 
 
 def _curve_loader(out_dir: Path):

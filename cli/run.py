@@ -83,6 +83,14 @@ def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips
     except (CalibrationError, FileNotFoundError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(2)
+    except OSError as exc:  # OUT read-only, not writable, disk full, name too long
+        where = f"{exc.filename}: " if exc.filename else ""
+        click.echo(f"error: {where}{exc.strerror or exc} (nothing half-written is left; "
+                   "fix OUT and run again: the finished runs are kept)", err=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        click.echo("interrupted: the finished runs are kept; run again to go on", err=True)
+        sys.exit(130)
     n_cyc = sum(len(r.rows) for r in result.runs)
     n_val = sum(sum(is_true(x.get("valid")) for x in r.rows) for r in result.runs)
     bar.close()

@@ -3,6 +3,20 @@
 A run is any directory that holds ``adcs.log``; its night is its parent directory.
 Discovery only lists paths: it opens nothing but directory listings, so it is cheap
 and never fails on a broken run (the run fails later, alone).
+
+Run identity
+------------
+A run is known everywhere (outputs ``OUT/<night>/<run>/``, ``classifier.csv``, the
+manifest, the report) by ``<night>/<run>``: the names of its parent and of its own
+directory.  Two run directories at different depths or under different sites can
+share both names (``siteA/night/run1`` and ``siteB/night/run1``); their outputs would
+overwrite each other.  Such a campaign is **refused** (:class:`CampaignLayoutError`,
+naming both directories) rather than given path-relative identities: the contract
+defines a run's night as its parent directory, so the two are ambiguous by the
+contract itself, and keeping ``<night>/<run>`` keeps every output name of part B
+unchanged.  The operator renames one of them.  Names are compared exactly: names
+differing only in case are distinct runs here, and would collide only in an OUT on
+a case-insensitive file system.
 """
 
 from __future__ import annotations
@@ -14,6 +28,10 @@ from pathlib import Path
 
 from .calibration import CalibrationError
 from .readers import LOG_FILES
+
+
+class CampaignLayoutError(ValueError):
+    """The campaign's directories do not give every run a unique ``<night>/<run>``."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,6 +101,8 @@ def discover_campaign(root: str | os.PathLike, nights: tuple[str, ...] = ()) -> 
 
     Raises
     ------
+    CampaignLayoutError
+        If two run directories have the same ``<night>/<run>`` identity (both named).
     CalibrationError
         If ``root/calibration.toml`` is missing.
     FileNotFoundError
@@ -103,6 +123,14 @@ def discover_campaign(root: str | os.PathLike, nights: tuple[str, ...] = ()) -> 
                 continue
             runs.append(RunSpec(night=p.parent.name, run=p.name, path=p, night_path=p.parent))
             dirnames[:] = [d for d in dirnames if d not in ("1", "2", "3")]
+    seen: dict[str, RunSpec] = {}
+    for r in runs:
+        if r.run_id in seen:
+            raise CampaignLayoutError(
+                f"two runs of campaign {root} have the same identity {r.run_id!r} "
+                f"(night = parent directory, run = directory): {seen[r.run_id].path} and "
+                f"{r.path}; their outputs would overwrite each other: rename one")
+        seen[r.run_id] = r
     if nights:
         runs = [r for r in runs if any(fnmatch.fnmatchcase(r.night, pat) for pat in nights)]
     runs.sort(key=lambda r: (r.night, r.run))

@@ -43,6 +43,14 @@ def read_curve_tsv(path) -> tuple[np.ndarray, np.ndarray]:
         If the header or a value is not what the contract says.
     """
     path = Path(path)
+    try:
+        return _read(path)
+    except UnicodeDecodeError as exc:
+        raise CurveFileError(path, None, f"not a text file ({exc.reason} at byte "
+                             f"{exc.start}): a curve TSV is UTF-8 text") from None
+
+
+def _read(path: Path) -> tuple[np.ndarray, np.ndarray]:
     with open(path, encoding="utf-8") as fh:
         header = fh.readline().rstrip("\r\n").split("\t")
         if header != ["slip_pct", "cof"]:

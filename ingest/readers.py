@@ -17,6 +17,14 @@ What the reader does with imperfect lines (part C of the contract)
 * A line with the wrong number of fields, a malformed time stamp or a field that is
   not a number is *refused*: it is dropped and counted in :class:`BadLines`, with its
   line number and reason.  Nothing is invented, nothing is guessed.
+* A time stamp must name a real instant: year 1990 to 2099 (:data:`UTC_YEARS`; the
+  recorder's GPS-disciplined clock cannot be earlier, and a year outside would also
+  overflow the nanosecond stamps), month 1-12, a day that exists in that month (leap
+  years by the Gregorian rule), hour < 24, minute < 60, second < 60.  A leap second
+  (``23:59:60``) is refused like any other impossible stamp: the GPS-disciplined
+  clock of the recorder does not write one, and one lost line in years is harmless.
+  Such lines are refused as ``utc`` (Arrow's ``strptime`` alone would roll
+  ``2008-02-30`` into March).
 * A last line without line terminator was cut by a power loss: it is refused as
   ``truncated`` even if it happens to parse.
 * Time stamps are returned in file order; sorting, duplicate stamps and gaps are the
@@ -180,9 +188,39 @@ def _lines_array(block: bytes) -> tuple[pa.Array, int]:
     return pc.ascii_rtrim(arr, characters="\r\n"), len(ends)
 
 
+#: Years a stamp may carry: the recorder's GPS-disciplined clock cannot be earlier, and
+#: 2100 is the end of the plausible (and of the simple Gregorian leap) range.
+UTC_YEARS = (1990, 2099)
+
+_DAYS_IN_MONTH = np.array([0, 31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31], np.int64)
+
+
+def _calendar_ok(utc: pa.Array, ok: pa.Array) -> pa.Array:
+    """Whether each stamp names a real instant (see the module docstring).
+
+    Arrow's ``strptime`` rolls ``2008-02-30`` over into March; this check refuses it:
+    year in :data:`UTC_YEARS`, month 1-12, day valid for the month (leap years
+    included), hour < 24, minute < 60, second < 60 (a leap second ``:60`` is refused).
+    """
+    fields = {}
+    for name, a, b in (("y", 0, 4), ("mo", 5, 7), ("d", 8, 10), ("h", 11, 13),
+                       ("mi", 14, 16), ("s", 17, 19)):
+        part = pc.if_else(ok, pc.utf8_slice_codeunits(utc, a, b), "0")
+        fields[name] = pc.cast(pc.fill_null(part, "0"), pa.int64()).to_numpy(
+            zero_copy_only=False)
+    y, mo, d = fields["y"], fields["mo"], fields["d"]
+    leap = (y % 4 == 0) & ((y % 100 != 0) | (y % 400 == 0))
+    month_ok = (mo >= 1) & (mo <= 12)
+    days = _DAYS_IN_MONTH[np.where(month_ok, mo, 0)] + (leap & (mo == 2))
+    good = ((y >= UTC_YEARS[0]) & (y <= UTC_YEARS[1]) & month_ok & (d >= 1) & (d <= days)
+            & (fields["h"] < 24) & (fields["mi"] < 60) & (fields["s"] < 60))
+    return pc.and_(ok, pa.array(good))
+
+
 def _parse_utc_ns(utc: pa.Array) -> tuple[np.ndarray, np.ndarray]:
     """Parse ``YYYY-MM-DDTHH:MM:SS.fZ`` stamps; return (ns int64, ok bool)."""
     ok = pc.fill_null(pc.match_substring_regex(utc, _UTC_RE), False)
+    ok = _calendar_ok(utc, ok)
     sec = pc.strptime(pc.utf8_slice_codeunits(utc, 0, 19), format="%Y-%m-%dT%H:%M:%S",
                       unit="s", error_is_null=True)
     ok = pc.and_(ok, pc.is_valid(sec))

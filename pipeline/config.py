@@ -153,6 +153,26 @@ class Config:
     max_bad_line_fraction : 0.05
         A run whose required logs refuse more than this fraction of lines fails.
 
+    Hostile values
+    --------------
+    max_stamp_outlier_s : 600.0
+        The bulk of a log's stamps is the largest group of stamps with no step longer
+        than this [s] between neighbours (sorted); stamps outside it (a clock glitch:
+        1970, a day off) are refused and counted in the notes with their line numbers.
+        Any stamp outside 1990-01-01..2100-01-01 is refused as well.
+    max_run_s : 43200.0
+        A run whose accepted force stamps span more than this [s] (12 h) fails with a
+        message naming ``adcs.log`` instead of allocating its time grid.
+    max_abs_voltage_v : 10.5
+        Force samples with a voltage beyond this magnitude [V] (the amplifier's output
+        cannot go there) are refused and counted; must be >= ``saturation_voltage_v``
+        so that saturation at the limit itself is still found.
+    gps_outlier_m : 30.0
+        A fix farther than this [m] from the running median (over 21 fixes, ~2 s) of
+        the fixes about it is dropped and counted (a GPS jump).  Fixes outside the RD
+        area of the Netherlands (EPSG:28992) are dropped as well; if most are, the
+        run gets no positions and a note says so.
+
     Sections (TOML tables of the same name)
     ---------------------------------------
     fit : FitConfig
@@ -193,6 +213,10 @@ class Config:
     gps_bridge_max_m: float = 3000.0
     gps_smooth_s: float = 1.0
     max_bad_line_fraction: float = 0.05
+    max_stamp_outlier_s: float = 600.0
+    max_run_s: float = 43200.0
+    max_abs_voltage_v: float = 10.5
+    gps_outlier_m: float = 30.0
     fit: FitConfig = dataclasses.field(default_factory=FitConfig)
     representative: RepresentativeConfig = dataclasses.field(
         default_factory=RepresentativeConfig)
@@ -204,6 +228,9 @@ class Config:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
                 raise ValueError(f"Invalid {name} {v!r}: it must be a number > 0.")
+        if not self.max_abs_voltage_v >= self.saturation_voltage_v:
+            raise ValueError(f"Invalid max_abs_voltage_v {self.max_abs_voltage_v!r}: it must "
+                             f"be >= saturation_voltage_v ({self.saturation_voltage_v!r}).")
         w = self.stamp_window_s
         ok = w == "auto" or (isinstance(w, (int, float)) and not isinstance(w, bool)
                              and w >= 0 and w == w)
@@ -265,7 +292,8 @@ _POSITIVE = ("fs_hz", "force_window_s", "speed_window_s", "peak_speed_window_s",
              "min_saturated_s", "wheel_down_fraction", "max_train_speed_kmh", "cor_tolerance",
              "slip_hysteresis_pct", "min_slip_max_pct", "half_duration_tolerance",
              "half_slip_band_pct", "zero_window_s", "signals_hz", "tsv_decimation",
-             "gps_bridge_max_m", "gps_smooth_s", "max_bad_line_fraction")
+             "gps_bridge_max_m", "gps_smooth_s", "max_bad_line_fraction",
+             "max_stamp_outlier_s", "max_run_s", "max_abs_voltage_v", "gps_outlier_m")
 
 #: The nested sections of :class:`Config` and their classes.
 _SECTIONS = {"fit": FitConfig, "representative": RepresentativeConfig,

@@ -168,7 +168,7 @@ _INT_COLUMNS = ("frame1_start", "frame1_stop", "frame2_start", "frame2_stop", "f
 def classifier_frame(rows: list[dict]) -> pd.DataFrame:
     """The classifier table: required columns first, then the extra ones."""
     df = pd.DataFrame(rows)
-    for col in REQUIRED_COLUMNS:
+    for col in REQUIRED_COLUMNS + ("seq",):   # also a campaign without any cycle
         if col not in df.columns:
             df[col] = np.nan
     # extra columns in name order: the same table whatever order the runs came in

@@ -8,6 +8,20 @@ Every signal of a run is put on one uniform grid: ``t = t0 + k / fs`` with
 stamps (which also removes jitter and dropped samples); where a log has a gap longer
 than ``Config.max_interp_gap_s`` the grid samples inside it are marked in ``gap``.
 
+Plausibility (issue 16)
+-----------------------
+Before anything else, each log drops the stamps outside 1990..2099 and outside its
+bulk (the largest group of sorted stamps without a step longer than
+``Config.max_stamp_outlier_s``, 600 s: one stamp a day off would otherwise make a grid
+of gigabytes), each drop a note with its line numbers; a run whose force stamps still
+span more than ``Config.max_run_s`` (12 h) fails with a message naming ``adcs.log``.
+Force samples beyond ``Config.max_abs_voltage_v`` (10.5 V; the amplifier stops at
+10 V) are refused with a note; GPS fixes outside the RD area of the Netherlands, or
+more than ``Config.gps_outlier_m`` from the running median of their neighbours, are
+dropped with a note, and a log whose fixes mostly lie outside the area (degrees in the
+RD columns?) gives no positions and says so.  A real gap of more than 10 minutes inside
+one run would lose its smaller part (with a note): split such a recording into runs.
+
 Clean-up of the stamps (format part C)
 --------------------------------------
 Rows are sorted by time (stable); of rows with the same stamp the first is kept;
@@ -67,7 +81,7 @@ from scipy.signal import savgol_filter
 
 from ..ingest.calibration import Calibration
 from ..ingest.campaign import RunSpec
-from ..ingest.readers import LogTable
+from ..ingest.readers import LogError, LogTable
 from .config import Config
 
 _WRAP = 1 << 32
@@ -879,6 +893,88 @@ def wheel_down_level(fz_n: np.ndarray, cfg: Config) -> float:
     return float(np.percentile(loaded, 90))
 
 
+#: Stamps outside [1990-01-01, 2100-01-01) UTC are refused [ns since epoch].
+_UTC_MIN_NS = 631_152_000 * 1_000_000_000
+_UTC_MAX_NS = 4_102_444_800 * 1_000_000_000
+
+#: RD New (EPSG:28992) area of use, the Netherlands with margin [m]: x, y ranges.
+RD_AREA_X_M = (-7000.0, 300000.0)
+RD_AREA_Y_M = (289000.0, 629000.0)
+
+#: Running-median length [fixes] of the GPS jump check (~2 s at 10 Hz).
+_GPS_MEDIAN_FIXES = 21
+
+
+def _where_lines(table: LogTable, mask: np.ndarray, n: int = 3) -> str:
+    """`` (line 12, 40, ...)``: the first line numbers of the rows in ``mask``."""
+    lines = np.asarray(table.line)[mask] if len(table.line) == len(mask) else []
+    return _lines_text(lines, n)
+
+
+def _lines_text(lines, n: int = 3) -> str:
+    """`` (line 12, 40, ...)`` of the first ``n`` of ``lines``; empty if none."""
+    if len(lines) == 0:
+        return ""
+    more = ", ..." if len(lines) > n else ""
+    return " (line " + ", ".join(str(int(v)) for v in lines[:n]) + more + ")"
+
+
+def _drop_rows(table: LogTable, bad: np.ndarray, notes: list, what: str) -> LogTable:
+    """``table`` without the rows in ``bad``; a note counts and locates them."""
+    if not bad.any():
+        return table
+    n = int(np.count_nonzero(bad))
+    notes.append(f"{table.path.name}: {n} {what}{_where_lines(table, bad)}")
+    keep = ~bad
+    line = np.asarray(table.line)
+    return dataclasses.replace(
+        table, utc_ns=table.utc_ns[keep], values={k: v[keep] for k, v in table.values.items()},
+        line=line[keep] if len(line) == len(keep) else line)
+
+
+def stamp_outliers(t_ns: np.ndarray, max_step_s: float) -> np.ndarray:
+    """Stamps far outside the bulk of a log: boolean mask.
+
+    The bulk is the largest group of stamps (sorted) with no step longer than
+    ``max_step_s`` between neighbours; every stamp outside it, and every stamp outside
+    1990..2099, is an outlier.  A clock glitch (one stamp in 1970 or a day off) would
+    otherwise stretch the time grid over the whole gap.
+    """
+    t = np.asarray(t_ns, np.int64)
+    bad = (t < _UTC_MIN_NS) | (t >= _UTC_MAX_NS)
+    idx = np.flatnonzero(~bad)
+    if len(idx) < 2:
+        return bad
+    order = idx[np.argsort(t[idx], kind="stable")]
+    group = np.concatenate([[0], np.cumsum(np.diff(t[order]) > max_step_s * 1e9)])
+    bulk = int(np.argmax(np.bincount(group)))
+    bad[order[group != bulk]] = True
+    return bad
+
+
+def _drop_stamp_outliers(table: LogTable | None, cfg: Config, notes: list):
+    """``table`` without its stamps far outside the bulk (see :func:`stamp_outliers`)."""
+    if table is None or len(table) == 0:
+        return table
+    bad = stamp_outliers(table.utc_ns, cfg.max_stamp_outlier_s)
+    n = int(np.count_nonzero(bad))
+    return _drop_rows(table, bad, notes,
+                      f"time stamp{'s' if n > 1 else ''} far outside the run refused (more "
+                      f"than max_stamp_outlier_s = {cfg.max_stamp_outlier_s:g} s from the bulk "
+                      "of the stamps, or outside 1990..2099)")
+
+
+def _drop_absurd_volts(adcs: LogTable, cfg: Config, notes: list) -> LogTable:
+    """``adcs`` without samples beyond ``Config.max_abs_voltage_v`` on any channel."""
+    vmax = cfg.max_abs_voltage_v
+    bad = np.zeros(len(adcs), bool)
+    for ch in ("fx_V", "fy_V", "fz_V"):
+        with np.errstate(invalid="ignore"):
+            bad |= ~(np.abs(adcs.values[ch]) <= vmax)
+    return _drop_rows(adcs, bad, notes, f"samples with a force voltage beyond +-{vmax:g} V "
+                      "(max_abs_voltage_v; the amplifier cannot output it) refused")
+
+
 def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> SyncedRun:
     """Put all logs of one run on the common time base, calibrated and filtered.
 
@@ -900,11 +996,23 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
     max_gap_ns = cfg.max_interp_gap_s * 1e9
     max_v = cfg.max_train_speed_kmh / 3.6
 
-    adcs = logs["adcs"]
+    # hostile values: stamps far outside the run, impossible volts (Config: max_stamp_outlier_s,
+    # max_run_s, max_abs_voltage_v)
+    logs = dict(logs)
+    for key in ("adcs", "counters", "tacho", "gps", "frames1", "frames2", "frames3"):
+        logs[key] = _drop_stamp_outliers(logs.get(key), cfg, notes)
+    adcs = _drop_absurd_volts(logs["adcs"], cfg, notes)
     ia, ta = clean_stamps(adcs, notes)
     if len(ta) < 2:
-        raise ValueError(f"{adcs.path}: fewer than two usable force samples")
+        raise LogError(adcs.path, None, "fewer than two usable force samples")
     t0 = int(ta[0])
+    span_s = (int(ta[-1]) - t0) * 1e-9
+    if span_s > cfg.max_run_s:
+        raise LogError(adcs.path, None, (
+            f"the force stamps span {span_s / 3600:.1f} h "
+            f"({np.datetime64(t0, 'ns')} to {np.datetime64(int(ta[-1]), 'ns')}), more than "
+            f"max_run_s = {cfg.max_run_s:g} s: not one run (no time grid of "
+            f"{span_s * fs:.3g} samples built)"))
     n = int((ta[-1] - t0) * 1e-9 * fs) + 1
     grid = t0 + np.round(np.arange(n) * (1e9 / fs)).astype(np.int64)
     tg = (grid - t0) * 1e-9
@@ -1036,6 +1144,9 @@ def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Posit
     fix = gps.values["fix"][i]
     x, y = gps.values["rd_x_m"][i], gps.values["rd_y_m"][i]
     ok = (fix > 0) & np.isfinite(x) & np.isfinite(y)
+    ok = _drop_bad_fixes(gps, i, tgps, x, y, ok, cfg, notes)
+    if ok is None:
+        return empty
     if ok.sum() < 2:
         notes.append("wissel.gpslog: fewer than two fixes: no positions")
         return empty
@@ -1104,6 +1215,62 @@ def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Posit
     order = np.argsort(kd, kind="stable")
     return Position(kd[order], np.concatenate(knots_x)[order], np.concatenate(knots_y)[order],
                     np.concatenate(knots_s)[order])
+
+
+def _drop_bad_fixes(gps: LogTable, rows, t_ns, x, y, ok, cfg: Config,
+                    notes) -> np.ndarray | None:
+    """Mask ``ok`` (fixes in time order) without fixes that cannot be right.
+
+    Dropped, each kind counted in a note with line numbers: fixes outside the RD area
+    of the Netherlands (:data:`RD_AREA_X_M`, :data:`RD_AREA_Y_M`: a 1e308, a fix 100 km
+    off the map) and fixes farther than ``Config.gps_outlier_m`` from the running
+    median of the fixes about them within their stretch of consecutive fixes (a GPS
+    jump; the median over ~2 s follows the track, straight or curved, to a metre or
+    two).  If most fixes lie outside the
+    RD area (degrees written into the RD columns, a wrong datum) there is no position
+    at all: returns None after a note that says so.
+    """
+    name = gps.path.name
+    lines = np.asarray(gps.line)
+    lines = lines[rows] if len(lines) == len(gps) else np.zeros(0, np.int64)
+
+    def where(mask):
+        return _lines_text(lines[mask] if len(lines) == len(mask) else [])
+
+    with np.errstate(invalid="ignore"):
+        inside = ((x >= RD_AREA_X_M[0]) & (x <= RD_AREA_X_M[1])
+                  & (y >= RD_AREA_Y_M[0]) & (y <= RD_AREA_Y_M[1]))
+    outside = ok & ~inside
+    n_out, n_fix = int(outside.sum()), int(ok.sum())
+    if n_out:
+        if n_out > 0.5 * n_fix:
+            pct = int(100.0 * n_out / n_fix)
+            notes.append(f"{name}: {pct} % of the fixes lie outside the RD area of the "
+                         "Netherlands (degrees in the RD columns?): no positions")
+            return None
+        notes.append(f"{name}: {n_out} fix{'es' if n_out > 1 else ''} outside the RD area "
+                     f"of the Netherlands dropped{where(outside)}")
+        ok = ok & ~outside
+    idx = np.flatnonzero(ok)
+    jump = np.zeros(len(idx), bool)
+    # within stretches of consecutive fixes (a median across an outage would mix places)
+    bounds = np.concatenate([[0], np.flatnonzero(np.diff(t_ns[idx]) > 2e9) + 1, [len(idx)]])
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):  # per GPS stretch, not sample
+        if b - a < 5:
+            continue
+        size = min(_GPS_MEDIAN_FIXES, (b - a) - (1 - (b - a) % 2))
+        mx = median_filter(x[idx[a:b]], size=size, mode="nearest")
+        my = median_filter(y[idx[a:b]], size=size, mode="nearest")
+        jump[a:b] = np.hypot(x[idx[a:b]] - mx, y[idx[a:b]] - my) > cfg.gps_outlier_m
+    if jump.any():
+        bad = np.zeros(len(ok), bool)
+        bad[idx[jump]] = True
+        n_j = int(jump.sum())
+        notes.append(f"{name}: {n_j} fix{'es' if n_j > 1 else ''} more than "
+                     f"gps_outlier_m = {cfg.gps_outlier_m:g} m off the track of the fixes "
+                     f"about {'them' if n_j > 1 else 'it'} dropped{where(bad)}")
+        ok = ok & ~bad
+    return ok
 
 
 def _heading(d, x, y, j, direction, span_m: float = 30.0) -> np.ndarray:

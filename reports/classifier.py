@@ -8,6 +8,7 @@ import pandas as pd
 from ..atomic import atomic_open
 from ..pipeline.results import REQUIRED_COLUMNS, classifier_frame  # noqa: F401 (re-export)
 from ..pipeline.stats import valid_mask
+from .csvsafe import neutralise
 
 #: Decimals written per column (the rest as they come).
 _DECIMALS = {
@@ -23,9 +24,10 @@ _DECIMALS = {
 def write_classifier(path, df: pd.DataFrame) -> None:
     """Write the table as comma-separated UTF-8 with a header, atomically.
 
-    ``valid`` is written ``true``/``false``; empty cells are empty.
+    ``valid`` is written ``true``/``false``; empty cells are empty; text cells are
+    neutralised against formula injection (:mod:`trispec.reports.csvsafe`).
     """
-    out = df.copy()
+    out = neutralise(df)
     for col, dec in _DECIMALS.items():
         if col in out.columns:
             out[col] = pd.to_numeric(out[col], errors="coerce").round(dec)

@@ -7,6 +7,7 @@ description with the key values of the classifier row.
 
 from __future__ import annotations
 
+import html
 import math
 
 import pandas as pd
@@ -51,7 +52,8 @@ def build_kml(classifier: pd.DataFrame) -> simplekml.Kml:
         pm = folders[key].newpoint(name=row.curve_id, coords=[(row.lon, row.lat)])
         pm.timestamp.when = row.start_utc
         pm.description = (
-            f"start {row.start_utc}<br/>class {row.friction_class}<br/>"
+            f"start {html.escape(str(row.start_utc))}<br/>"
+            f"class {html.escape(str(row.friction_class))}<br/>"
             f"COF at half max slip {_fmt(row.cof_half_slip)}<br/>"
             f"max slip {_fmt(row.slip_max_pct, 2)} %<br/>"
             f"train speed {_fmt(row.train_speed_kmh, 1)} km/h<br/>"

@@ -25,10 +25,12 @@ fixed zip time stamps).
 
 from __future__ import annotations
 
+import html
 import math
 import zipfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from urllib.parse import quote
 
 import cv2
 import numpy as np
@@ -36,7 +38,7 @@ import pandas as pd
 
 from .style import KML_CLASS_COLOURS as CLASS_COLOURS
 from ..atomic import atomic_path
-from ..pipeline.stats import is_true
+from ..pipeline.stats import valid_mask
 
 __all__ = ["CLASS_COLOURS", "build_kml_document", "picture_member", "write_kmz"]
 
@@ -134,16 +136,24 @@ def _coords(lon, lat) -> str:
     return " ".join(f"{x:.7f},{y:.7f},0" for x, y in zip(lon, lat, strict=True))
 
 
+def _href(path: str) -> str:
+    """A relative link as balloon HTML takes it: percent-encoded, then HTML-escaped."""
+    return html.escape(quote(path, safe="/."), quote=True)
+
+
 def _balloon(row, picture: str | None) -> str:
+    """The balloon HTML of a curve; every text from the data is escaped (a night or run
+    name is text, never markup), every link percent-encoded.
+    """
     cells = []
     for col, label, fmt in _KEY_VALUES:
         text = _val(getattr(row, col, None), fmt)
         if text:
-            cells.append(f"<tr><td>{label}</td><td><b>{text}</b></td></tr>")
-    img = f'<img src="{picture}" width="{PICTURE_WIDTH}"/><br/>' if picture else ""
+            cells.append(f"<tr><td>{label}</td><td><b>{html.escape(text)}</b></td></tr>")
+    img = f'<img src="{_href(picture)}" width="{PICTURE_WIDTH}"/><br/>' if picture else ""
     clip = f"{row.night}/{row.run}/clips/{int(row.seq):04d}.avi"
     return (f"{img}<table>{''.join(cells)}</table>"
-            f'<a href="{clip}">camera-1 clip</a> (next to the KMZ)')
+            f'<a href="{_href(clip)}">camera-1 clip</a> (next to the KMZ)')
 
 
 def _extended(pm, row):
@@ -177,7 +187,7 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
         _style(doc, f"curve_{cls}", CLASS_COLOURS[cls], line_width=6)
     _style(doc, "curve_invalid", INVALID_COLOUR, icon_scale=0.6, line_width=2)
     df = classifier.copy()
-    df["_valid"] = [is_true(v) for v in df["valid"]]
+    df["_valid"] = valid_mask(df)
     df["_located"] = df["lat"].notna() & df["lon"].notna()
     runs = sorted({(str(n), str(r)) for n, r in zip(df["night"], df["run"], strict=True)}
                   | {(str(n), str(r)) for n, r in tracks})
@@ -246,7 +256,7 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                 pm = _sub(bf, "Placemark", id=f"x_{night}_{run}_{int(row.seq):04d}")
                 _sub(pm, "name", row.curve_id)
                 _sub(pm, "visibility", "0")
-                _sub(pm, "description", f"invalid: {row.reject_reason}<br/>"
+                _sub(pm, "description", f"invalid: {html.escape(str(row.reject_reason))}<br/>"
                      + _balloon(row, None))
                 _sub(_sub(pm, "TimeStamp"), "when", str(row.start_utc))
                 _sub(pm, "styleUrl", "#curve_invalid")
@@ -286,8 +296,7 @@ def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None) -> 
     """
     members = {}
     if picture_dir is not None:
-        valid = classifier[[is_true(v) for v in classifier["valid"]]
-                           & classifier["lat"].notna().to_numpy()]
+        valid = classifier[valid_mask(classifier) & classifier["lat"].notna().to_numpy()]
         for row in valid.itertuples(index=False):
             png = Path(picture_dir) / str(row.night) / str(row.run) / "curves" / \
                 f"{int(row.seq):04d}.png"

@@ -54,6 +54,13 @@ def _frames(row, cam) -> str:
     return f"{int(a)}-{int(b)}"
 
 
+def _printable(text: str) -> str:
+    """One legend line as text can be drawn: control characters (a CR in a run name)
+    shown as ``?`` instead of breaking the text layout.
+    """
+    return "".join(c if c.isprintable() else "?" for c in str(text))
+
+
 def _is_valid(row) -> bool:
     return is_true(row.get("valid"))
 
@@ -250,7 +257,8 @@ class CurvePainter:
         colour = CLASS_RGB.get(cls, (0, 0, 0)) if valid else (90, 90, 90)
         badge = f"{cls.upper() or '-'} friction" if valid else "INVALID"
         draw.text((8, 14), badge, font=self.font_badge, fill=colour)
-        draw.multiline_text((8, 48), "\n".join(curve_legend_lines(row)), font=self.font,
+        lines = [_printable(s) for s in curve_legend_lines(row)]
+        draw.multiline_text((8, 48), "\n".join(lines), font=self.font,
                             fill=(0, 0, 0), spacing=5)
         return np.asarray(img)
 

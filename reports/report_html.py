@@ -37,7 +37,15 @@ from ..model.empirical import lognormal_traction
 from ..pipeline.kde import KDEInputError, kde1d, kde2d
 from ..pipeline.reasons import REASONS
 from ..pipeline.results import Statistics
-from ..pipeline.stats import CLASSES, class_shares, class_table, cof_histogram, valid_mask
+from ..pipeline.stats import (
+    CLASSES,
+    HIGH_LIMIT,
+    LOW_LIMIT,
+    class_shares,
+    class_table,
+    cof_histogram,
+    valid_mask,
+)
 from .style import CLASS_COLOURS
 from ..atomic import atomic_write_bytes, atomic_write_text
 
@@ -115,7 +123,7 @@ def plot_cof_density(df: pd.DataFrame) -> bytes:
     x = _num(valid["cof_half_slip"])
     if len(x) >= 3:
         _kde_line(ax, x, "k", "Botev density", low=0.0, high=0.5)
-    for cut in (0.07, 0.15):
+    for cut in (LOW_LIMIT, HIGH_LIMIT):
         ax.axvline(cut, color="0.4", ls="--", lw=0.8)
     ax.set_xlim(0, 0.5)
     ax.set_xlabel("COF at half of the maximum slip [-]")
@@ -437,7 +445,19 @@ def build_page(df: pd.DataFrame, title: str, *, statistics,
 
 
 def _night_file(night: str) -> str:
-    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in str(night))
+    """``night_<night>.html``, unique per exact night name.
+
+    A name that is already file-safe (letters, digits, ``-_.``) is used as it is; any
+    other is sanitised and gets ``~`` and a short hash of the exact name, so that
+    ``night a`` and ``night_a`` get pages of their own (``~`` is never in a safe name).
+    """
+    import hashlib
+
+    night = str(night)
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in night)
+    if safe != night:
+        digest = hashlib.sha256(night.encode("utf-8", "surrogatepass")).hexdigest()[:10]
+        safe = f"{safe}~{digest}"
     return f"night_{safe}.html"
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..atomic import atomic_open
+from .csvsafe import neutralise
 
 #: Significant digits written for floats.
 FLOAT_FORMAT = "%.6g"
@@ -27,5 +28,6 @@ def write_rheology_table(path, table: pd.DataFrame) -> Path:
     """Write ``rheology.csv`` atomically (comma separated, header, UTF-8, LF)."""
     path = Path(path)
     with atomic_open(path, "w") as fh:
-        table.to_csv(fh, index=False, lineterminator="\n", float_format=FLOAT_FORMAT)
+        neutralise(table).to_csv(fh, index=False, lineterminator="\n",
+                                 float_format=FLOAT_FORMAT)
     return path

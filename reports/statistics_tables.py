@@ -25,6 +25,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..atomic import atomic_open
+from .csvsafe import neutralise
 
 STATISTICS_FILES = (
     "class_table.csv", "cof_histogram.csv", "class_shares.csv",
@@ -34,7 +35,7 @@ STATISTICS_FILES = (
 
 def _write_csv(path: Path, df: pd.DataFrame) -> Path:
     with atomic_open(path, "w") as fh:
-        df.to_csv(fh, index=False, lineterminator="\n", float_format="%.6g")
+        neutralise(df).to_csv(fh, index=False, lineterminator="\n", float_format="%.6g")
     return path
 
 

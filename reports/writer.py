@@ -33,6 +33,7 @@ import pandas as pd
 from ..atomic import atomic_open, atomic_write_bytes, atomic_write_text
 from ..pipeline.results import provenance_json
 from .classifier import write_classifier
+from .csvsafe import neutralise
 from .curves import write_curve_tsv
 from .kml import write_kml
 from .kmz import write_kmz
@@ -128,7 +129,7 @@ def write_outputs(result, skip=frozenset(), progress=None) -> pd.DataFrame:
     df = result.classifier
     write_classifier(out / "classifier.csv", df)
     with atomic_open(out / "runs.csv", "w") as fh:
-        result.runs_table.to_csv(fh, index=False, lineterminator="\n")
+        neutralise(result.runs_table).to_csv(fh, index=False, lineterminator="\n")
     write_kml(out / "campaign.kml", df)
     tracks = {(r.night, r.run): r.signals["gps"] for r in result.runs
               if isinstance(r.signals, dict) and "gps" in r.signals}

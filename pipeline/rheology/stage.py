@@ -25,6 +25,7 @@ from trispec.model.empirical import lognormal_traction
 from trispec.model.layer import RheologyError, measuring_contact
 from trispec.model.parameters import TRISPEC_WHEEL
 
+from ..stats import valid_mask
 from .invert import fit_class, invert_many
 from .prepare import MIN_SLIP_PCT, prepare_curve
 from .result import InversionResult
@@ -100,12 +101,6 @@ def result_row(res: InversionResult, **ident) -> dict:
         row[f"{p}_se"] = res.errors.get(p, np.nan)
         row[f"{p}_status"] = res.status.get(p, "")
     return row
-
-
-def _is_true(col):
-    if col.dtype == bool:
-        return col.to_numpy()
-    return col.astype(str).str.lower().isin(("true", "1", "yes")).to_numpy()
 
 
 def _not_invertible(message) -> InversionResult:
@@ -187,7 +182,7 @@ def rheology_table(
     import pandas as pd
 
     df = classifier
-    valid = _is_true(df["valid"]) if "valid" in df else np.ones(len(df), bool)
+    valid = valid_mask(df) if "valid" in df else np.ones(len(df), bool)
     cls = df["friction_class"].astype(str).to_numpy()
     speed = pd.to_numeric(df.get("train_speed_kmh"), errors="coerce").to_numpy(float)
     if "normal_force_n" in df:
