@@ -2,8 +2,9 @@
 
 Exit status: 0 when every run was processed, 1 when at least one run failed (the
 others are still processed and written; ``OUT/runs.csv`` says which and why), 2 when
-the campaign itself cannot be read (no calibration, bad options).  Heavy imports are
-inside the command, so ``--help`` does not wait for them.
+the campaign itself cannot be read or used (no calibration, bad options, an unsafe
+layout, OUT not writable, disk full), 130 when interrupted.  Heavy imports are inside
+the command, so ``--help`` does not wait for them.
 """
 
 from __future__ import annotations
@@ -77,9 +78,9 @@ def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips
 
     try:
         result = process_campaign(campaign, out_dir, cfg, nights=nights, workers=workers,
-                              progress=progress, skip=skip_set, force=force,
-                              scheduler=scheduler, stage_progress=bar,
-                              clip_mode="lossless" if clips_lossless else "overlay")
+                                  progress=progress, skip=skip_set, force=force,
+                                  scheduler=scheduler, stage_progress=bar,
+                                  clip_mode="lossless" if clips_lossless else "overlay")
     except (CalibrationError, FileNotFoundError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(2)
