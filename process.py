@@ -112,6 +112,10 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
         manifest.start_invocation({"nights": list(nights), "force": force,
                                    "workers": workers, "scheduler": str(scheduler or "")})
         selected = {r.run_id for r in discover_campaign(campaign_dir, tuple(nights)).runs}
+        if nights and not selected:
+            known = sorted({s.night for s in campaign.runs})
+            raise ValueError(f"--night {' '.join(nights)}: no night of the campaign "
+                             f"matches; its nights are {', '.join(known) or 'none'}")
 
         run_outputs = {"skip": sorted(skip & {"pictures", "clips", "mcap"}),
                        "clip_mode": clip_mode, "clip_cameras": list(clip_cameras)}

@@ -23,9 +23,17 @@ class FileProblem(Exception):
     part when there is none): the form every message to the user takes.
     """
 
+    #: Longest message kept [characters]: a 10 MB header line must not become a 10 MB
+    #: error copied into runs.csv, provenance.json and the console.
+    MAX_MESSAGE = 500
+
     def __init__(self, path, line, message):
         self.path = Path(path)
         self.line = line
+        message = str(message)
+        if len(message) > self.MAX_MESSAGE:
+            message = (message[: self.MAX_MESSAGE]
+                       + f"... ({len(message) - self.MAX_MESSAGE} more characters)")
         self.message = message
         where = f"{self.path}" + (f", line {line}" if line else "")
         super().__init__(f"{where}: {message}")

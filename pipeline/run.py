@@ -116,6 +116,8 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         _fit(cycles, cfg)
         res.time_base = {k: tb.as_dict() for k, tb in synced.time_base.items()}
         res.warnings = run_warnings([c.row for c in cycles], synced.time_base)
+        if isinstance(meta, dict) and meta.get("_error"):
+            res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
         step = max(1, int(cfg.tsv_decimation))
         for c in cycles:
             row = dict(c.row)

@@ -101,3 +101,32 @@ def test_damaged_manifest_and_record_are_rebuilt(tmp_path):
     assert res.exit_code == 0, res.output
     assert (out / "classifier.csv").read_bytes() == want
     json.loads(rec.read_text())                                       # the record healed
+
+
+def test_night_matching_nothing_is_a_usage_error(tmp_path):
+    res = CliRunner().invoke(cli, ["run", str(SAMPLE), "-o", str(tmp_path / "o"), "-q",
+                                   "--night", "2009-*", *SKIP])
+    _no_traceback(res)
+    assert res.exit_code == 2 and "no night of the campaign matches" in res.output
+    assert "2008-10-14_hoekselijn" in res.output
+
+
+def test_unreadable_run_toml_warns_and_long_header_is_bounded(tmp_path):
+    import pandas as pd
+
+    camp = tmp_path / "campaign"
+    shutil.copytree(SAMPLE, camp)
+    runs = sorted(p.parent for p in camp.glob("*/*/adcs.log"))
+    (runs[0] / "run.toml").write_text("track = = broken\n")
+    tacho = runs[1] / "tacho.log"
+    body = tacho.read_bytes().split(b"\n", 1)[1]
+    tacho.write_bytes(b"# " + b"x" * 1_000_000 + b"\r\n" + body)       # a 1 MB header
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), *SKIP])
+    _no_traceback(res)
+    assert res.exit_code == 1, res.output                               # that run fails
+    assert "run.toml" in res.output and "unreadable" in res.output
+    runs_csv = pd.read_csv(out / "runs.csv", dtype=str).fillna("")
+    assert runs_csv["warnings"].str.contains("run.toml unreadable").any()
+    assert runs_csv["error"].str.len().max() < 2000, runs_csv["error"].str.len().max()
+    assert len(res.output) < 20_000
