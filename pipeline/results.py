@@ -19,6 +19,7 @@ from .. import __version__
 from ..ingest.campaign import Campaign
 from .config import Config
 from .stats import is_true
+from .sync import time_base_summary
 
 
 @dataclasses.dataclass
@@ -193,23 +194,11 @@ def runs_frame(runs) -> pd.DataFrame:
                      "n_cycles": len(r.rows), "n_valid": n_valid,
                      "log_issues": "; ".join(f"{k}: {v}" for k, v in sorted(r.log_issues.items())),
                      "warnings": " | ".join(r.warnings),
-                     "time_base": " | ".join(_time_base_summary(tb) for tb in
+                     "time_base": " | ".join(time_base_summary(tb) for tb in
                                              r.time_base.values()),
                      "notes": " | ".join(n for n in r.notes if "\n" not in n)})
     return pd.DataFrame(rows, columns=["night", "run", "status", "error", "n_cycles", "n_valid",
                                        "warnings", "time_base", "log_issues", "notes"])
-
-
-def _time_base_summary(tb: dict) -> str:
-    """``counters.log: as_written (resolution 1 us, step 5.000 ms, jitter 420 us)``."""
-    def f(key, fmt):
-        v = tb.get(key)
-        return "-" if v is None else fmt.format(v)
-    return (f"{tb.get('log')}: {tb.get('method')} by {tb.get('decided_by')} "
-            f"(resolution {f('resolution_us', '{:g}')} us, step "
-            f"{f('median_interval_ms', '{:.3f}')} ms, jitter {f('jitter_us', '{:.0f}')} us, "
-            f"residual {f('residual_raw_us', '{:.0f}')}/{f('residual_regularised_us', '{:.0f}')}"
-            " us as written/regularised)")
 
 
 def provenance(result: CampaignResult) -> dict:

@@ -437,20 +437,24 @@ class TimeBase:
         return out
 
     def summary(self) -> str:
-        """One line for ``runs.csv``."""
-        def us(x):
-            return "-" if not np.isfinite(x) else f"{x:.0f} us"
-        parts = [f"{self.log}: {self.method.replace('_', ' ')}"]
-        if self.method == "mixed":
-            parts[0] += f" ({self.units_regularised}/{self.units} blocks regularised)"
-        parts.append(f"resolution {self.resolution_us:g} us, median step "
-                     f"{self.median_interval_ms:.3f} ms, jitter {us(self.jitter_us)}")
-        if np.isfinite(self.residual_raw_us):
-            parts.append(f"count residual {us(self.residual_raw_us)} as written, "
-                         f"{us(self.residual_regularised_us)} regularised")
-        else:
-            parts.append(self.decided_by.replace("_", " "))
-        return ", ".join(parts)
+        """One line for ``runs.csv`` (:func:`time_base_summary`)."""
+        return time_base_summary(self.as_dict())
+
+
+def time_base_summary(tb: dict) -> str:
+    """One line of ``runs.csv`` from a :meth:`TimeBase.as_dict` (as stored in run records).
+
+    ``counters.log: as_written by data (resolution 1 us, step 5.000 ms, jitter 420 us,
+    residual 6/310 us as written/regularised)``.
+    """
+    def f(key, fmt):
+        v = tb.get(key)
+        return "-" if v is None else fmt.format(v)
+    return (f"{tb.get('log')}: {tb.get('method')} by {tb.get('decided_by')} "
+            f"(resolution {f('resolution_us', '{:g}')} us, step "
+            f"{f('median_interval_ms', '{:.3f}')} ms, jitter {f('jitter_us', '{:.0f}')} us, "
+            f"residual {f('residual_raw_us', '{:.0f}')}/{f('residual_regularised_us', '{:.0f}')}"
+            " us as written/regularised)")
 
 
 def stamp_resolution_ns(t_ns: np.ndarray) -> int:
@@ -596,8 +600,7 @@ def _stamp_outliers(t: np.ndarray, counts: list, period_ns: float) -> np.ndarray
 
 
 def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
-                     notes: list | None = None,
-                     n_shared_stamps: int = 0) -> tuple[np.ndarray, TimeBase]:
+                     n_shared_stamps: int = 0) -> tuple[np.ndarray, np.ndarray, TimeBase]:
     """Sample times of a counter log: stamps as written or regularised, from the data.
 
     Two recorders write the same format and need opposite treatment (format part C):
@@ -645,8 +648,6 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     window_s : 'auto' or float
         ``'auto'`` decides from the data (regularising over 0.5 s); a number forces
         :func:`regularise_stamps` with that window (0: the stamps as written).
-    notes : list of str, optional
-        Receives one line on the decision.
     n_shared_stamps : int
         Lines dropped before because they repeated another line's stamp (evidence).
 
@@ -731,8 +732,6 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
                 break
             keep[np.flatnonzero(keep)[bad]] = False
     tb.n_outliers = int(np.count_nonzero(~keep))
-    if notes is not None:
-        notes.append(f"time base {tb.summary()}")
     return out[keep], keep, tb
 
 

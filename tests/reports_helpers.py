@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import types
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pandas as pd
@@ -78,3 +79,42 @@ def sample_output(tmp_path_factory, skip=frozenset({"clips", "mcap"})):
     df = pd.read_csv(out / "classifier.csv", dtype={"run": str})
     _CACHE[key] = (fresh_results(result), df, out)
     return _CACHE[key]
+
+
+class Page(HTMLParser):
+    """Collects images, links, headings and tables of a page."""
+
+    def __init__(self):
+        super().__init__()
+        self.images, self.links, self.headings, self.tables = [], [], [], []
+        self._tag = None
+        self._row = None
+        self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.images.append(a)
+        elif tag == "a":
+            self.links.append(a.get("href"))
+        elif tag == "table":
+            self.tables.append([])
+        elif tag == "tr":
+            self._row = []
+        elif tag in ("td", "th"):
+            self._cell = ""
+        self._tag = tag
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._row is not None:
+            self._row.append(self._cell)
+            self._cell = None
+        elif tag == "tr" and self._row is not None and self.tables:
+            self.tables[-1].append(self._row)
+            self._row = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell += data
+        if self._tag in ("h1", "h2"):
+            self.headings.append(data.strip())

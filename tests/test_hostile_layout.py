@@ -6,12 +6,12 @@ import hashlib
 import html as html_mod
 import os
 import shutil
-from html.parser import HTMLParser
 from pathlib import Path
 
 import pandas as pd
 import pytest
 from click.testing import CliRunner
+from reports_helpers import Page
 
 from trispec.cli import cli
 from trispec.ingest.campaign import discover_campaign
@@ -155,36 +155,6 @@ def test_same_night_and_run_under_two_sites_is_refused(base, tmp_path):
     assert not (out / "classifier.csv").exists()
 
 
-class _Tables(HTMLParser):
-    """The tables (rows of cell texts) and image sources of a page."""
-
-    def __init__(self):
-        super().__init__()
-        self.tables, self.images, self._row, self._cell = [], [], None, None
-
-    def handle_starttag(self, tag, attrs):
-        if tag == "table":
-            self.tables.append([])
-        elif tag == "tr":
-            self._row = []
-        elif tag in ("td", "th"):
-            self._cell = ""
-        elif tag == "img":
-            self.images.append(dict(attrs).get("src", ""))
-
-    def handle_endtag(self, tag):
-        if tag in ("td", "th") and self._row is not None:
-            self._row.append(self._cell)
-            self._cell = None
-        elif tag == "tr" and self._row is not None and self.tables:
-            self.tables[-1].append(self._row)
-            self._row = None
-
-    def handle_data(self, data):
-        if self._cell is not None:
-            self._cell += data
-
-
 def test_nights_with_the_same_sanitised_name_get_their_own_pages(tmp_path):
     cfg = SimConfig.from_options(seed=3, nights=2, runs_per_night=1, duration_s=20,
                                  realities="none", video=False)
@@ -214,12 +184,13 @@ def test_nights_with_the_same_sanitised_name_get_their_own_pages(tmp_path):
                 if f"<title>Night {html_mod.escape(name)}</title>" in p.read_text("utf-8")]
         assert len(hits) == 1, (name, hits)
         assert f"href='{hits[0].name}'" in index
-        page = _Tables()
+        page = Page()
         page.feed(hits[0].read_text(encoding="utf-8"))
         t53 = next(t for t in page.tables if t and t[0] and t[0][0] == "friction_class")
         assert sum(int(r[2]) for r in t53[1:]) == counts[name]
         seen.add(hits[0].name)
-        images.append({src for src in page.images if not src.startswith("data:")})
+        images.append({i.get("src", "") for i in page.images
+                       if not i.get("src", "").startswith("data:")})
     assert len(seen) == 2
     assert not (images[0] & images[1])  # each page's own plots
     # a file-safe name keeps the plain contract name

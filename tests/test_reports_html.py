@@ -3,54 +3,14 @@
 from __future__ import annotations
 
 import base64
-from html.parser import HTMLParser
 
 import cv2
 import numpy as np
 import pandas as pd
 import pytest
-from reports_helpers import sample_output, simulated
+from reports_helpers import Page, sample_output, simulated
 
 from trispec.reports.report_html import write_report
-
-
-class Page(HTMLParser):
-    """Collects images, links, headings and tables of a page."""
-
-    def __init__(self):
-        super().__init__()
-        self.images, self.links, self.headings, self.tables = [], [], [], []
-        self._tag = None
-        self._row = None
-        self._cell = None
-
-    def handle_starttag(self, tag, attrs):
-        a = dict(attrs)
-        if tag == "img":
-            self.images.append(a)
-        elif tag == "a":
-            self.links.append(a.get("href"))
-        elif tag == "table":
-            self.tables.append([])
-        elif tag == "tr":
-            self._row = []
-        elif tag in ("td", "th"):
-            self._cell = ""
-        self._tag = tag
-
-    def handle_endtag(self, tag):
-        if tag in ("td", "th") and self._row is not None:
-            self._row.append(self._cell)
-            self._cell = None
-        elif tag == "tr" and self._row is not None and self.tables:
-            self.tables[-1].append(self._row)
-            self._row = None
-
-    def handle_data(self, data):
-        if self._cell is not None:
-            self._cell += data
-        if self._tag in ("h1", "h2"):
-            self.headings.append(data.strip())
 
 
 def _parse(path):
