@@ -306,6 +306,14 @@ def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, 
 
     if not 0 < v_min < v_max:
         raise click.BadParameter(f"Need 0 < --v-min < --v-max, got {v_min} and {v_max}.")
+    layer_names, _ = _layer_sets(sets, params_file)
+    for name in layer_names:
+        click.echo(
+            f"note: the Stribeck curve is the isothermal mixed model of chapter 3: the S_0 "
+            f"and G' of {name} are not used; `trispec-process model traction --set {name} "
+            "--speed-kmh V` runs the chapter-6 forward model (heating, viscoelasticity).",
+            err=True,
+        )
     system, params = _load_parameters(sets, params_file, overrides, load)
     try:
         st = stribeck_curve(system, np.geomspace(v_min, v_max, points), slip)
@@ -315,31 +323,325 @@ def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, 
     click.echo(f"wrote {csv_path} and {png_path}")
 
 
+LAYER_CURVE_COLUMNS = {
+    "slip_pct": "field creepage 100 (v_wheel - v_train) / v_train [%]",
+    "slip": "slide-to-roll ratio S = 2|v1 - v2|/(v1 + v2) [-] (Eq. 3.21)",
+    "sum_velocity_m_s": "sum velocity v+ [m/s]",
+    "cof": "coefficient of friction f [-] (trispec.model.layer.layer_cof)",
+    "film_thickness_m": "central film thickness h_c with the thermal reduction [m] "
+    "(Eq. 3.4-3.10, 3.38-3.41; empty for a BL layer)",
+}
+
+#: Wheels the layer curves run on (``--wheel``).
+WHEELS = ("measuring", "s1002")
+
+#: Train speed of chapter 6 (Fig. 6.4-6.7, 7.6: v_train = 22 m/s) [km/h], for the help.
+CHAPTER_6_SPEED_KMH = 22.0 * 3.6
+
+
+def _layer_sets(sets, params_file):
+    """Names of chapter-6 layers (``model.parameters.LAYERS`` with a rheology) among the sets."""
+    from trispec.model.parameters import LAYERS
+
+    names = list(sets)
+    if params_file is not None:
+        import tomllib
+
+        with open(params_file, "rb") as fh:
+            names = list(tomllib.load(fh).get("sets", [])) + names
+    return [n for n in names if n in LAYERS and n != "table_7_1"], names
+
+
+def _layer_rheology(names, all_names, params_file, overrides):
+    """The LayerRheology of one chapter-6 set, with TOML keys and KEY=VALUE overrides."""
+    import dataclasses
+    import tomllib
+
+    from trispec.model.layer import LayerRheology, RheologyError
+    from trispec.model.parameters import parameter_set
+
+    if len(names) != 1 or len(all_names) != 1:
+        raise click.BadParameter(
+            f"A chapter-6 layer ({', '.join(names)}) is a complete rheology on the wheel-rail "
+            f"contact: give exactly one layer set and no other set (got {', '.join(all_names)}); "
+            "change its values with --set-param KEY=VALUE, the contact with --wheel and --load.",
+            param_hint="--set",
+        )
+    base = parameter_set(names[0])
+    source = base.pop("source", "")
+    model = (
+        "bl" if "boundary_friction" in base else "maxwell" if "shear_modulus" in base else "eyring"
+    )
+    given: dict = {}
+    if params_file is not None:
+        with open(params_file, "rb") as fh:
+            given = tomllib.load(fh)
+        given.pop("sets", None)
+    for item in overrides:
+        if "=" not in item:
+            raise click.BadParameter(f"--set-param expects KEY=VALUE, got {item!r}.")
+        key, value = item.split("=", 1)
+        key, value = key.strip(), value.strip()
+        given[key] = value.lower() in ("1", "true", "yes", "on") if key == "heating" else value
+    fields = {f.name for f in dataclasses.fields(LayerRheology)} - {"model"}
+    bad = sorted(set(given) - fields - {"model"})
+    if bad:
+        raise click.BadParameter(
+            f"Unknown parameter(s) {', '.join(bad)} for layer {names[0]}. Allowed values are "
+            f"{', '.join(sorted(fields | {'model'}))}."
+        )
+    model = str(given.pop("model", model))
+    try:
+        vals = {k: (v if k == "heating" else float(v)) for k, v in given.items()}
+        keep = {k: v for k, v in base.items() if k in fields and v is not None}
+        rh = LayerRheology(model=model, **{**keep, **vals})
+    except (RheologyError, ValueError, TypeError) as exc:
+        raise click.BadParameter(str(exc)) from exc
+    return rh, source
+
+
+def _layer_traction(
+    layer_names,
+    all_names,
+    params_file,
+    overrides,
+    load,
+    points,
+    out_dir,
+    sum_velocity,
+    speed_kmh,
+    slip_pct_max,
+    wheel,
+    lateral_shift,
+    ambient_temperature,
+    stem,
+):
+    """The layer path of ``traction``: the inversion's forward model on a wheel."""
+    import csv
+    import dataclasses
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from trispec.atomic import atomic_open, atomic_path
+    from trispec.model.errors import ModelInputError
+    from trispec.model.layer import layer_film_thickness, measuring_contact, operating_points
+    from trispec.model.parameters import TRISPEC_WHEEL
+    from trispec.model.scaling import predict_traction_curve
+    from trispec.model.wheel import FULL_SIZE_WHEEL_LOAD, s1002_uic60_contact
+
+    rh, source = _layer_rheology(layer_names, all_names, params_file, overrides)
+    if speed_kmh is None and sum_velocity is None:
+        raise click.BadParameter(
+            "A layer curve needs the train speed: give --speed-kmh (chapter 6 ran at "
+            f"22 m/s = {CHAPTER_6_SPEED_KMH:.1f} km/h) or --sum-velocity (v+ = 2 v_train).",
+            param_hint="--speed-kmh",
+        )
+    if speed_kmh is None:
+        speed_kmh = sum_velocity / 2.0 * 3.6
+    if not speed_kmh > 0:
+        raise click.BadParameter(f"The train speed must be positive, got {speed_kmh} km/h.")
+    try:
+        if wheel == "s1002":
+            fn = FULL_SIZE_WHEEL_LOAD if load is None else load
+            contact = s1002_uic60_contact(lateral_shift, fn)
+        else:
+            fn = TRISPEC_WHEEL.normal_load if load is None else load
+            contact = measuring_contact(None, fn)
+        sp = np.linspace(0.0, slip_pct_max, points)
+        f = predict_traction_curve(
+            rh, sp, speed_kmh, contact, inlet_temperature=ambient_temperature
+        )
+        _, s, vp = operating_points(sp, speed_kmh)
+        if rh.model == "bl":
+            h = np.full_like(sp, np.nan)
+        else:
+            r = rh
+            if ambient_temperature is not None:
+                from trispec.model.layer import inlet_viscosity_at
+
+                r = rh.replace(
+                    viscosity=float(inlet_viscosity_at(rh, ambient_temperature)),
+                    inlet_temperature=float(ambient_temperature),
+                )
+            h = layer_film_thickness(
+                contact,
+                vp,
+                s,
+                r.viscosity,
+                r.pressure_viscosity_index,
+                r.inlet_temperature,
+                r.temperature_viscosity_index,
+                r.heating,
+            )
+    except ModelInputError as exc:
+        raise click.ClickException(str(exc)) from exc
+    params = {
+        "layer": layer_names[0],
+        "layer_source": source,
+        # the values the model uses (NaN: not used by this model; inf G': Eyring)
+        **{
+            k: v
+            for k, v in dataclasses.asdict(rh).items()
+            if not (isinstance(v, float) and not np.isfinite(v))
+        },
+        "speed_kmh": float(speed_kmh),
+        "wheel": wheel,
+        "lateral_shift_mm": lateral_shift if wheel == "s1002" else None,
+        "normal_load": float(contact.normal_load),
+        "mean_pressure_pa": float(contact.mean_pressure),
+        "radius_x": float(contact.radius_x),
+        "radius_y": float(contact.radius_y),
+        "ambient_temperature": ambient_temperature,
+        "forward_model": "trispec.model.layer.layer_cof (full film, as the inversion)",
+    }
+    out = Path(out_dir)
+    cols = {"slip_pct": sp, "slip": s, "sum_velocity_m_s": vp, "cof": f, "film_thickness_m": h}
+    csv_path = out / f"{stem}.csv"
+    with atomic_open(csv_path, "w") as fh:
+        for line in _provenance("traction", params):
+            fh.write(line + "\n")
+        w = csv.writer(fh)
+        w.writerow(list(cols))
+        for row in zip(*(np.ravel(c) for c in cols.values()), strict=True):
+            w.writerow(["" if not np.isfinite(v) else f"{float(v):.9g}" for v in row])
+    png_path = out / f"{stem}.png"
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.plot(sp, f, "k-", label=layer_names[0])
+    ax.set_xlabel("slip [%]")
+    ax.set_ylabel("coefficient of friction f [-]")
+    ax.set_title(
+        f"{layer_names[0]} ({rh.model}), {speed_kmh:.1f} km/h, {contact.normal_load:.0f} N, "
+        f"{wheel} wheel",
+        fontsize=9,
+    )
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    with atomic_path(png_path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120)
+    plt.close(fig)
+    return csv_path, png_path
+
+
 @model.command(
     name="traction",
     help=(
-        "Traction curve f(S) of the mixed-lubrication model (thesis section 3.1.6.2) at one sum "
-        "velocity, solved in one vectorised call.\n\nWrites <stem>.csv (two '#' provenance lines, "
-        "then these columns) and <stem>.png:\n\n" + _columns_help()
+        "Traction curve f(S) at one speed, solved in one vectorised call.\n\n"
+        "With a chapter-6 layer (--set table_6_2_h1, table_6_2_h2, table_6_3_l1/l2/l3, "
+        "table_6_4_ref, table_6_4_ex) the curve is the forward model of the rheology "
+        "inversion (trispec.model.layer.layer_cof: BL, or full-film Eyring / "
+        "Maxwell-Eyring with frictional heating and S_0, G' for Table 6.4) on the "
+        "measuring wheel (--load default 1200 N) or the full-size S1002 wheel on UIC60 "
+        "(--wheel s1002, default 90 kN), against field slip 0..--slip-pct-max at "
+        "--speed-kmh; layer values are changed with --set-param (e.g. "
+        "shear_modulus=45e6, temperature_viscosity_index=1, heating=false) and "
+        "--ambient-temperature moves the inlet viscosity (Eq. 3.37, Fig. 7.6). It writes "
+        "<stem>.csv (two '#' provenance lines, then these columns) and <stem>.png:\n\n"
+        + _keys_help(LAYER_CURVE_COLUMNS)
+        + "\n\nOtherwise the mixed-lubrication model (thesis section 3.1.6.2) at "
+        "--sum-velocity, 0..--slip-max slide-to-roll ratio; <stem>.csv has these "
+        "columns:\n\n" + _columns_help()
     ),
 )
 @_common
-@click.option("--sum-velocity", type=float, required=True, help="Sum velocity v+ [m/s].")
+@click.option(
+    "--sum-velocity",
+    type=float,
+    default=None,
+    help="Sum velocity v+ [m/s] (mixed model: required; layer: v_train = v+/2).",
+)
 @click.option(
     "--slip-max",
     type=click.FloatRange(0, 2, min_open=True),
     default=2.0,
     show_default=True,
-    help="Largest slide-to-roll ratio [-].",
+    help="Largest slide-to-roll ratio [-] (mixed model).",
+)
+@click.option(
+    "--speed-kmh",
+    type=float,
+    default=None,
+    help=f"Train speed [km/h] of a layer curve (chapter 6: {CHAPTER_6_SPEED_KMH:.1f}).",
+)
+@click.option(
+    "--slip-pct-max",
+    type=click.FloatRange(0, 100, min_open=True),
+    default=15.0,
+    show_default=True,
+    help="Largest field slip of a layer curve [%].",
+)
+@click.option(
+    "--wheel",
+    type=click.Choice(WHEELS),
+    default="measuring",
+    show_default=True,
+    help="Layer curve on the measuring wheel or the full-size S1002 wheel on UIC60.",
+)
+@click.option(
+    "--lateral-shift",
+    type=click.IntRange(-5, 3),
+    default=0,
+    show_default=True,
+    help="Lateral shift of the wheelset [mm] (Table 2.1 row) for --wheel s1002.",
+)
+@click.option(
+    "--ambient-temperature",
+    type=float,
+    default=None,
+    help="Ambient temperature [degC] of a layer curve (default: the layer's own, 10).",
 )
 @click.option("--stem", default="traction", show_default=True, help="Output file name stem.")
-def traction(sets, params_file, overrides, load, points, out_dir, sum_velocity, slip_max, stem):
+def traction(
+    sets,
+    params_file,
+    overrides,
+    load,
+    points,
+    out_dir,
+    sum_velocity,
+    slip_max,
+    speed_kmh,
+    slip_pct_max,
+    wheel,
+    lateral_shift,
+    ambient_temperature,
+    stem,
+):
     """Write a traction curve (help text in the decorator)."""
     import numpy as np
 
     from trispec.model.errors import ConvergenceError, ModelInputError
     from trispec.model.mixed import traction_curve
 
+    layer_names, all_names = _layer_sets(sets, params_file)
+    if layer_names:
+        csv_path, png_path = _layer_traction(
+            layer_names,
+            all_names,
+            params_file,
+            overrides,
+            load,
+            points,
+            out_dir,
+            sum_velocity,
+            speed_kmh,
+            slip_pct_max,
+            wheel,
+            lateral_shift,
+            ambient_temperature,
+            stem,
+        )
+        click.echo(f"wrote {csv_path} and {png_path}")
+        return
+    if sum_velocity is None:
+        raise click.BadParameter(
+            "The mixed-model traction curve needs --sum-velocity [m/s].",
+            param_hint="--sum-velocity",
+        )
     if not sum_velocity > 0:
         raise click.BadParameter(f"--sum-velocity must be positive [m/s], got {sum_velocity}.")
     system, params = _load_parameters(sets, params_file, overrides, load)

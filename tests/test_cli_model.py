@@ -192,3 +192,128 @@ def test_curve_help_documents_every_column():
         out = run([cmd, "--help"]).output
         for key in CURVE_COLUMNS:
             assert key in out
+
+
+# --------------------------------------------------------------------------- chapter 6
+
+LAYER_SETS = (
+    "table_6_2_h1",
+    "table_6_2_h2",
+    "table_6_3_l1",
+    "table_6_3_l2",
+    "table_6_3_l3",
+    "table_6_4_ref",
+    "table_6_4_ex",
+)
+
+
+def layer_curve(tmp_path, name, *extra, stem="layer"):
+    r = run(
+        [
+            "traction", "--set", name, "--speed-kmh", "79.2", "--points", "31",
+            "--slip-pct-max", "15", "--out-dir", str(tmp_path), "--stem", stem, *extra,
+        ]
+    )
+    assert r.exit_code == 0, r.output
+    return read_curve(tmp_path / f"{stem}.csv")
+
+
+@pytest.mark.parametrize("name", LAYER_SETS)
+def test_traction_of_a_chapter_6_layer_is_the_inversion_forward_model(tmp_path, name):
+    import numpy as np
+
+    from trispec.model.layer import LayerRheology, layer_cof, measuring_contact
+
+    df, params = layer_curve(tmp_path, name)
+    rh = LayerRheology.from_parameter_set(name)
+    want = layer_cof(rh, df["slip_pct"].to_numpy(), 79.2, measuring_contact(None, 1200.0))
+    np.testing.assert_allclose(df["cof"], want, rtol=1e-8, atol=1e-12)
+    assert params["model"] == rh.model and params["normal_load"] == 1200.0
+    assert df["slip_pct"].iloc[-1] == 15.0 and df["cof"].iloc[0] == 0
+    if rh.model == "bl":
+        # Eq. 3.29 with F_C = F_N, closed form
+        s = 2 * df["slip_pct"] / 100 / (2 + df["slip_pct"] / 100)
+        f = rh.boundary_friction * 2 / np.pi * np.arctan(np.pi * s / (2 * rh.elastic_plastic_slip))
+        np.testing.assert_allclose(df["cof"], f, rtol=1e-8)
+    else:
+        assert params["temperature_viscosity_index"] == rh.temperature_viscosity_index
+        assert (df["film_thickness_m"].iloc[1:] > 0).all()
+    assert (tmp_path / "layer.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_h1_and_h2_differ_as_their_parameters_say(tmp_path):
+    h1, _ = layer_curve(tmp_path, "table_6_2_h1", stem="h1")
+    h2, _ = layer_curve(tmp_path, "table_6_2_h2", stem="h2")
+    # plateau f_C: 0.42 against 0.22 (Table 6.2); at 15 % both are within 2 % of f_C
+    assert h1["cof"].iloc[-1] == pytest.approx(0.42, rel=0.02)
+    assert h2["cof"].iloc[-1] == pytest.approx(0.22, rel=0.02)
+    # S_ep 0.34 % against 0.55 %: H1 rises faster, relative to its plateau
+    assert h1["cof"].iloc[1] / 0.42 > h2["cof"].iloc[1] / 0.22
+
+
+def test_shear_modulus_and_s0_of_table_6_4_are_used(tmp_path):
+    ref, _ = layer_curve(tmp_path, "table_6_4_ref", stem="ref")
+    eyr, _ = layer_curve(tmp_path, "table_6_4_ref", "--set-param", "model=eyring", stem="e")
+    s01, p01 = layer_curve(
+        tmp_path, "table_6_4_ref", "--set-param", "temperature_viscosity_index=1", stem="s1"
+    )
+    iso, _ = layer_curve(tmp_path, "table_6_4_ref", "--set-param", "heating=false", stem="iso")
+    # G' = 45 MPa lowers the curve at small slip (the viscoelastic start, Fig. 6.12)
+    assert ref["cof"].iloc[1] < 0.9 * eyr["cof"].iloc[1]
+    # S_0 sets how fast friction falls as the contact heats: S_0 = 1 heats less
+    assert p01["temperature_viscosity_index"] == 1.0
+    assert s01["cof"].iloc[-1] > 1.05 * ref["cof"].iloc[-1]
+    # without frictional heating the curve at 15 % is higher still
+    assert iso["cof"].iloc[-1] > s01["cof"].iloc[-1]
+
+
+def test_layer_on_the_full_size_wheel_and_at_another_temperature(tmp_path):
+    import numpy as np
+
+    from trispec.model.layer import LayerRheology, inlet_viscosity_at, layer_cof
+    from trispec.model.wheel import s1002_uic60_contact
+
+    df, params = layer_curve(tmp_path, "table_6_4_ref", "--wheel", "s1002", stem="fs")
+    assert params["normal_load"] == 90e3 and params["wheel"] == "s1002"
+    rh = LayerRheology.from_parameter_set("table_6_4_ref")
+    want = layer_cof(rh, df["slip_pct"].to_numpy(), 79.2, s1002_uic60_contact(0, 90e3))
+    np.testing.assert_allclose(df["cof"], want, rtol=1e-8)
+    cold, _ = layer_curve(tmp_path, "table_6_4_ref", "--ambient-temperature", "5", stem="c")
+    cold_rh = rh.replace(viscosity=float(inlet_viscosity_at(rh, 5.0)), inlet_temperature=5.0)
+    from trispec.model.layer import measuring_contact
+
+    want = layer_cof(cold_rh, cold["slip_pct"].to_numpy(), 79.2, measuring_contact(None, 1200.0))
+    np.testing.assert_allclose(cold["cof"], want, rtol=1e-8)
+    assert cold_rh.viscosity > 1.5 * rh.viscosity  # S_0 = 2: eta_0 nearly doubles at 5 degC
+
+
+def test_layer_traction_errors_say_what_is_wrong(tmp_path):
+    r = CliRunner().invoke(
+        model, ["traction", "--set", "table_6_4_ref", "--out-dir", str(tmp_path)]
+    )
+    assert r.exit_code != 0 and "--speed-kmh" in r.output
+    r = CliRunner().invoke(
+        model,
+        ["traction", "--set", "table_3_1", "--set", "table_6_4_ref", "--speed-kmh", "80",
+         "--out-dir", str(tmp_path)],
+    )
+    assert r.exit_code != 0 and "exactly one layer set" in r.output
+    r = CliRunner().invoke(
+        model,
+        ["traction", "--set", "table_6_4_ref", "--speed-kmh", "80", "--set-param", "tau=1",
+         "--out-dir", str(tmp_path)],
+    )
+    assert r.exit_code != 0 and "Unknown parameter" in r.output
+    r = CliRunner().invoke(model, ["traction", "--out-dir", str(tmp_path)])
+    assert r.exit_code != 0 and "--sum-velocity" in r.output
+
+
+def test_stribeck_of_a_chapter_6_layer_says_what_it_does_not_use(tmp_path):
+    r = CliRunner().invoke(
+        model,
+        ["stribeck", "--set", "table_3_1", "--set", "table_6_4_ref", "--points", "5",
+         "--out-dir", str(tmp_path)],
+    )
+    assert r.exit_code == 0, r.output
+    assert "S_0 and G' of table_6_4_ref are not used" in r.stderr
+    assert "model traction --set table_6_4_ref" in r.stderr
