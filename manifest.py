@@ -31,6 +31,7 @@ import json
 import math
 import os
 import shutil
+import time
 import warnings
 from pathlib import Path
 
@@ -45,6 +46,9 @@ from .pipeline.results import RunResult
 MANIFEST = "manifest.json"
 RECORD = "run.json"
 _HASH_BLOCK = 1 << 22
+#: a file modified less than this before it was hashed is re-hashed next time (2 s:
+#: coarser than any file system's time stamp granularity but FAT's)
+_RACY_NS = 2_000_000_000
 
 
 def file_sha256(path: Path) -> str:
@@ -63,11 +67,19 @@ def input_hashes(spec: RunSpec, campaign_calibration: Path,
                  known: dict | None = None) -> dict[str, dict]:
     """Content hash of every input file of a run, by path relative to the campaign.
 
-    Returns ``{relative path: {"sha256", "size", "mtime_ns"}}``.  ``known`` is the same
-    mapping from the previous manifest: a file whose size and modification time are
-    unchanged keeps its stored hash instead of being read again (what make and rsync
-    do), so an unchanged archive is not re-read in full on every invocation.  A file
-    with the same content but a new time stamp is re-hashed and found unchanged.
+    Returns ``{relative path: {"sha256", "size", "mtime_ns", "ctime_ns", "ino",
+    "hashed_ns"}}``.  ``known`` is the same mapping from the previous manifest.
+
+    The stored hash of a file is reused, without reading the file again, only when its
+    size, modification time, inode change time and inode number are all unchanged and
+    the file was last modified well before it was hashed (what git does for its index):
+    a content change always changes the inode change time (``ctime``), which no user
+    tool can set back, so content rewritten with the same size and a restored ``mtime``
+    (``touch -r``, ``cp -p``, an editor that keeps times) is re-hashed; a file modified
+    within :data:`_RACY_NS` of its hashing ("racily clean") is always re-hashed.  A file
+    with the same content but new times is re-hashed and found unchanged.  A file that
+    is a symbolic link leaving the run (or night) directory is not read: its entry says
+    so, and the run refuses it (:meth:`RunSpec.outside`).
     """
     files = [p for p in sorted(spec.path.rglob("*")) if p.is_file()]
     files.append(Path(campaign_calibration))
@@ -81,15 +93,28 @@ def input_hashes(spec: RunSpec, campaign_calibration: Path,
             rel = str(p.relative_to(root))
         except ValueError:
             rel = str(p)
+        if p != Path(campaign_calibration) and spec.outside(p):
+            out[rel] = {"sha256": "refused: symbolic link leaving the run", "size": -1,
+                        "mtime_ns": -1}
+            continue
         try:
             st = p.stat()
             old = known.get(rel)
-            if (isinstance(old, dict) and old.get("size") == st.st_size
-                    and old.get("mtime_ns") == st.st_mtime_ns and old.get("sha256")):
-                digest = old["sha256"]
+            if (isinstance(old, dict) and old.get("sha256")
+                    and not str(old["sha256"]).startswith(("unreadable", "refused"))
+                    and old.get("size") == st.st_size
+                    and old.get("mtime_ns") == st.st_mtime_ns
+                    and old.get("ctime_ns") == st.st_ctime_ns
+                    and old.get("ino") == st.st_ino
+                    and isinstance(old.get("hashed_ns"), int)
+                    and st.st_mtime_ns < old["hashed_ns"] - _RACY_NS
+                    and st.st_ctime_ns < old["hashed_ns"] - _RACY_NS):
+                digest, hashed = old["sha256"], old["hashed_ns"]
             else:
+                hashed = time.time_ns()
                 digest = file_sha256(p)
-            out[rel] = {"sha256": digest, "size": st.st_size, "mtime_ns": st.st_mtime_ns}
+            out[rel] = {"sha256": digest, "size": st.st_size, "mtime_ns": st.st_mtime_ns,
+                        "ctime_ns": st.st_ctime_ns, "ino": st.st_ino, "hashed_ns": hashed}
         except OSError as exc:  # unreadable: part of the key, the run will report it
             out[rel] = {"sha256": f"unreadable: {exc.strerror}", "size": -1, "mtime_ns": -1}
     return out

@@ -68,7 +68,7 @@ def _check_out_dir(campaign, out_dir: Path) -> None:
 def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights=(),
                      workers: int = 1, progress=None, skip=frozenset(), force: bool = False,
                      scheduler=None, stage_progress=None, clip_mode: str = "overlay",
-                     clip_cameras=(1,)) -> CampaignResult:
+                     clip_cameras=(1,), notify=None) -> CampaignResult:
     """Process a campaign incrementally and write all outputs into ``out_dir``.
 
     Parameters
@@ -93,6 +93,10 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
         every output (OUT need not be shared).
     stage_progress : callable, optional
         ``stage_progress(stage, done, total)`` for the writers' progress bars.
+    notify : callable, optional
+        ``notify(message)`` for campaign-level warnings (directories of the campaign not
+        followed, damaged records left out, a lost worker pool); by default they are
+        issued with :func:`warnings.warn`.  The CLI prints them, quiet or not.
 
     Notes
     -----
@@ -102,7 +106,10 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
     """
     cfg = cfg or Config()
     skip = check_skip(skip)
+    notify = notify or (lambda msg: warnings.warn(msg, stacklevel=3))
     campaign = discover_campaign(campaign_dir)
+    for note in campaign.notes:  # a directory not followed: its runs are not lost silently
+        notify(f"campaign: {note}")
     out_dir = Path(out_dir)
     _check_out_dir(campaign, out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -153,9 +160,9 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
                 try:
                     res = manifest_mod.load_record(out_dir, spec.night, spec.run)
                 except (OSError, ValueError, KeyError, TypeError):
-                    warnings.warn(f"{manifest_mod.record_path(out_dir, spec.night, spec.run)}:"
-                                  " damaged run record left out of the campaign outputs; "
-                                  "run again without --night to redo the run", stacklevel=2)
+                    notify(f"{manifest_mod.record_path(out_dir, spec.night, spec.run)}:"
+                           " damaged run record left out of the campaign outputs; "
+                           "run again without --night to redo the run")
                     continue
                 results.append(res)
                 if progress and spec.run_id in selected and spec.run_id not in processed:

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .campaign import escapes
+
 _SEGMENT_RE = re.compile(r"^(\d+)\.avi$", re.IGNORECASE)
 
 
@@ -35,7 +37,7 @@ class VideoSegment:
     n_frames: int | None
     width: int | None
     height: int | None
-    status: str  # "ok", "missing", "unreadable"
+    status: str  # "ok", "missing", "unreadable", "outside" (a link leaving the run: not read)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,7 +99,7 @@ def index_camera(run_path: Path, camera: int) -> CameraVideo | None:
     found = {}
     for p in folder.iterdir():
         m = _SEGMENT_RE.match(p.name)
-        if m and p.is_file():
+        if m and (p.is_file() or p.is_symlink()):
             found[int(m.group(1))] = p
     if not found:
         return CameraVideo(camera, (), None)
@@ -106,6 +108,9 @@ def index_camera(run_path: Path, camera: int) -> CameraVideo | None:
         p = found.get(num, folder / f"{num:03d}.avi")
         if num not in found:
             segments.append(VideoSegment(num, p, None, None, None, "missing"))
+            continue
+        if escapes(p, run_path):  # a link to a file elsewhere is never opened
+            segments.append(VideoSegment(num, p, None, None, None, "outside"))
             continue
         n, w, h = _probe(p)
         segments.append(VideoSegment(num, p, n, w, h, "ok" if n else "unreadable"))

@@ -163,6 +163,11 @@ class Config:
     max_run_s : 43200.0
         A run whose accepted force stamps span more than this [s] (12 h) fails with a
         message naming ``adcs.log`` instead of allocating its time grid.
+    min_clock_jump_s : 1.0
+        A step back of a log's stamps by more than this [s] is a clock jump (an NTP
+        step, a reset), not jitter: the stretch the log covers twice is refused and
+        counted (see ``trispec.pipeline.sync.clock_jumps``); smaller reversals are
+        re-sorted as before.
     max_abs_voltage_v : 10.5
         Force samples with a voltage beyond this magnitude [V] (the amplifier's output
         cannot go there) are refused and counted; must be >= ``saturation_voltage_v``
@@ -215,6 +220,7 @@ class Config:
     max_bad_line_fraction: float = 0.05
     max_stamp_outlier_s: float = 600.0
     max_run_s: float = 43200.0
+    min_clock_jump_s: float = 1.0
     max_abs_voltage_v: float = 10.5
     gps_outlier_m: float = 30.0
     fit: FitConfig = dataclasses.field(default_factory=FitConfig)
@@ -293,7 +299,8 @@ _POSITIVE = ("fs_hz", "force_window_s", "speed_window_s", "peak_speed_window_s",
              "slip_hysteresis_pct", "min_slip_max_pct", "half_duration_tolerance",
              "half_slip_band_pct", "zero_window_s", "signals_hz", "tsv_decimation",
              "gps_bridge_max_m", "gps_smooth_s", "max_bad_line_fraction",
-             "max_stamp_outlier_s", "max_run_s", "max_abs_voltage_v", "gps_outlier_m")
+             "max_stamp_outlier_s", "max_run_s", "min_clock_jump_s", "max_abs_voltage_v",
+             "gps_outlier_m")
 
 #: The nested sections of :class:`Config` and their classes.
 _SECTIONS = {"fit": FitConfig, "representative": RepresentativeConfig,

@@ -83,3 +83,52 @@ def run_warnings(rows: list, time_base: dict | None = None) -> list[str]:
                 f"{tb.log} {tb.method.replace('_', ' ')}" for tb in time_base.values()) + ")"
         out.append(msg)
     return out
+
+
+#: Least share of the adcs record another log must cover before the run is flagged.
+MIN_OVERLAP = 0.5
+
+
+def overlap_warnings(spans: dict) -> list[str]:
+    """Warnings for logs that do not cover the same time as ``adcs.log``.
+
+    A recorder whose clock is set wrong (another day, another hour) writes a log that
+    does not overlap the others: the run would come out "ok" with no cycle, or with
+    curves without positions, and nobody would know why.
+
+    Parameters
+    ----------
+    spans : dict of str to (int, int) or None
+        First and last UTC stamp [ns] of each log that was read, by file name
+        (``adcs.log`` must be among them); None for a log absent or empty.
+
+    Returns
+    -------
+    list of str
+        One warning per log covering less than ``MIN_OVERLAP`` of the adcs record,
+        naming both spans.
+    """
+    ref = spans.get("adcs.log")
+    if not ref or ref[1] <= ref[0]:
+        return []
+    a0, a1 = ref
+    out = []
+    for name, span in spans.items():
+        if name == "adcs.log" or not span:
+            continue
+        b0, b1 = span
+        covered = max(0, min(a1, b1) - max(a0, b0)) / (a1 - a0)
+        if covered < MIN_OVERLAP:
+            out.append(
+                f"{name} covers {_utc(b0)} .. {_utc(b1)} but adcs.log {_utc(a0)} .. "
+                f"{_utc(a1)} ({100 * covered:.0f} % overlap): the logs do not overlap in "
+                f"time, so {'no cycle can be cut' if name in ('counters.log', 'tacho.log') else 'its data are missing from the curves'}"
+                "; check the clocks of the recorders (a wrong date, hour or time zone)")
+    return out
+
+
+def _utc(t_ns: int) -> str:
+    import datetime as _dt
+
+    return (_dt.datetime.fromtimestamp(int(t_ns) // 1_000_000_000, _dt.timezone.utc)
+            .strftime("%Y-%m-%d %H:%M:%S"))

@@ -8,9 +8,35 @@ resources for other per-curve work (the rheology fits).
 from __future__ import annotations
 
 import contextlib
+import signal
 from concurrent.futures import ProcessPoolExecutor
 
 from .run import process_run
+
+
+def _ignore_sigint() -> None:
+    """Pool worker initializer: Ctrl-C goes to the whole process group of a terminal;
+    only the parent handles it (one message, exit 130), the workers are stopped by it
+    instead of each printing its own traceback."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextlib.contextmanager
+def _pool(workers: int):
+    """A process pool whose workers ignore SIGINT and that is torn down at once when the
+    caller is interrupted or fails (no waiting for the runs still in the workers)."""
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    try:
+        yield pool
+    except BaseException:
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:  # the runs in progress are redone by the next invocation
+            with contextlib.suppress(Exception):
+                proc.terminate()
+        raise
+    else:
+        pool.shutdown(wait=True)
 
 
 def execute(tasks, workers: int, scheduler: str | None):
@@ -34,7 +60,7 @@ def execute(tasks, workers: int, scheduler: str | None):
     elif workers > 1 and len(tasks) > 1:
         from concurrent.futures import as_completed as cf_completed
 
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with _pool(workers) as pool:
             futs = [pool.submit(process_run, *t) for t in tasks]
             for fut in cf_completed(futs):
                 yield fut.result()
@@ -58,7 +84,7 @@ def mapper(workers: int, scheduler):
             if client is not scheduler:
                 client.close()
     elif workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with _pool(workers) as pool:
             def pmap(func, tasks):
                 tasks = list(tasks)
                 return list(pool.map(func, tasks,

@@ -176,6 +176,9 @@ def test_unchanged_files_are_not_rehashed_and_content_decides(small, tmp_path, m
     calls = []
     real = batch.file_sha256
     monkeypatch.setattr(batch, "file_sha256", lambda p: calls.append(p) or real(p))
+    # the files were copied just before they were hashed ("racily clean", re-hashed
+    # next time); this test is about the shortcut itself, so no racy window
+    monkeypatch.setattr(batch, "_RACY_NS", 0)
     # nothing changed: no file is read for hashing, no run redone
     assert CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), "-q", *SKIP]).exit_code == 0
     assert calls == [] and _invocations(out)[-1]["processed"] == []
@@ -184,6 +187,51 @@ def test_unchanged_files_are_not_rehashed_and_content_decides(small, tmp_path, m
     os.utime(victim, ns=(time.time_ns(), time.time_ns()))
     assert CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), "-q", *SKIP]).exit_code == 0
     assert calls == [victim] and _invocations(out)[-1]["processed"] == []
+
+
+def test_content_changed_with_same_size_and_mtime_is_redone(small, tmp_path, monkeypatch):
+    """The README promises the content hash decides: a rewrite that keeps size and
+    modification time (``touch -r``, ``cp -p``) is still seen (inode change time)."""
+    from trispec import manifest as batch
+
+    campaign, _ = small
+    camp = _copy(campaign, tmp_path)
+    out = tmp_path / "out"
+    monkeypatch.setattr(batch, "_RACY_NS", 0)
+    assert CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), "-q", *SKIP]).exit_code == 0
+    victim = next(camp.rglob("tacho.log"))
+    st = victim.stat()
+    data = bytearray(victim.read_bytes())
+    i = data.rindex(b"\n", 0, len(data) - 1) + 1  # last line: change one digit
+    j = next(k for k in range(len(data) - 2, i, -1) if data[k:k + 1].isdigit())
+    data[j:j + 1] = b"7" if data[j:j + 1] != b"7" else b"3"
+    victim.write_bytes(bytes(data))
+    os.utime(victim, ns=(st.st_atime_ns, st.st_mtime_ns))
+    assert victim.stat().st_size == st.st_size and victim.stat().st_mtime_ns == st.st_mtime_ns
+    assert CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), "-q", *SKIP]).exit_code == 0
+    run_id = "/".join(victim.parent.relative_to(camp).parts[-2:])
+    assert _invocations(out)[-1]["processed"] == [run_id]
+
+
+def test_racily_clean_file_is_rehashed(tmp_path):
+    """A file modified within the racy window of its hashing is read again."""
+    from trispec import manifest as batch
+    from trispec.ingest.campaign import RunSpec
+
+    run = tmp_path / "c" / "n" / "r"
+    run.mkdir(parents=True)
+    (run / "adcs.log").write_text("x\n")
+    (tmp_path / "c" / "calibration.toml").write_text("")
+    spec = RunSpec("n", "r", run, run.parent)
+    first = batch.input_hashes(spec, tmp_path / "c" / "calibration.toml")
+    calls = []
+    real = batch.file_sha256
+    try:
+        batch.file_sha256 = lambda p: calls.append(p) or real(p)
+        batch.input_hashes(spec, tmp_path / "c" / "calibration.toml", first)
+    finally:
+        batch.file_sha256 = real
+    assert run / "adcs.log" in calls
 
 
 def test_stale_temporaries_removed_but_never_inside_the_campaign(tmp_path):

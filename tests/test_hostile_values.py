@@ -223,3 +223,39 @@ def test_tight_curve_fast_with_outage_keeps_every_fix():
     _position(_gps_table(np.where(fix > 0, x, np.nan), np.where(fix > 0, y, np.nan), fix),
               (t * 1e9).astype(np.int64), s, 0, Config(), notes)
     assert not any("fix" in n for n in notes), notes
+
+
+# -- clock jumps (issue 16 item 10) -----------------------------------------------------
+
+def _jump(tab: LogTable, at_ns: int, back_s: float) -> LogTable:
+    """The log as a recorder whose clock stepped back by ``back_s`` at ``at_ns`` writes it."""
+    tab = _copy(tab)
+    late = tab.utc_ns > at_ns
+    tab.utc_ns[late] -= int(back_s * 1e9)
+    return tab
+
+
+@pytest.mark.parametrize("which", [("adcs",), ("adcs", "counters", "tacho", "gps")])
+def test_clock_jumping_back_gives_no_wrong_curve(run, which):
+    """A 10 s step back of a recorder clock: the stretch covered twice is refused (and,
+    when only one log jumped, its part offset against the others); no curve is valid
+    with forces paired to the slip of another moment."""
+    spec, calib = run
+    cfg = Config()
+    logs = _logs(run)
+    good = [c.row for c in cut_cycles(synchronise(spec, logs, calib, cfg), cfg).cycles
+            if c.valid]
+    t = logs["adcs"].utc_ns
+    at = int(t[0] + 0.55 * (t[-1] - t[0]))
+    for key in which:
+        logs[key] = _jump(logs[key], at, 10.0)
+    synced = synchronise(spec, logs, calib, cfg)
+    note = " ".join(synced.notes)
+    assert "adcs.log" in note and "clock jumped back (10.0 s at line" in note, synced.notes
+    assert ("in this log only" in note) == (len(which) == 1)
+    valid = [c.row for c in cut_cycles(synced, cfg).cycles if c.valid]
+    assert valid, "the cycles away from the jump must survive"
+    for row in valid:  # each surviving curve is one of the clean run (same place), same COF
+        twin = min(good, key=lambda g: abs(g["odometer_m"] - row["odometer_m"]))
+        assert abs(twin["odometer_m"] - row["odometer_m"]) < 20.0, (row, twin)
+        assert abs(row["cof_half_slip"] - twin["cof_half_slip"]) < 0.01, (row, twin)

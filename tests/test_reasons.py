@@ -161,3 +161,19 @@ def test_recorded_mask_excludes_only_the_record_edges():
     rec = recorded_mask(Run(gap, v, np.full(n, 21.0)), cfg)
     assert not rec[:4].any() and not rec[n - 5:].any()
     assert rec[4:n - 5].all()
+
+
+def test_logs_that_do_not_overlap_in_time_are_said():
+    from trispec.pipeline.diagnose import overlap_warnings
+
+    s = 1_000_000_000
+    t0 = 1_224_000_000 * s
+    spans = {"adcs.log": (t0, t0 + 600 * s), "counters.log": (t0 + 3600 * s, t0 + 4200 * s),
+             "tacho.log": (t0 + 10 * s, t0 + 590 * s), "gps.log": (t0 + 500 * s, t0 + 900 * s),
+             "frames1.log": None}
+    w = overlap_warnings(spans)
+    assert len(w) == 2
+    assert w[0].startswith("counters.log") and "0 % overlap" in w[0] and "no cycle" in w[0]
+    assert w[1].startswith("gps.log") and "17 % overlap" in w[1]
+    assert overlap_warnings({"adcs.log": (t0, t0 + 600 * s),
+                             "tacho.log": (t0, t0 + 600 * s)}) == []

@@ -1,0 +1,86 @@
+"""Clock jumps: a log whose stamps step back by seconds (an NTP step, a clock reset).
+
+Small reversals (a polling recorder writing a few lines out of order) are re-sorted by
+:func:`trispec.pipeline.sync.clean_stamps`.  A step back longer than
+``Config.min_clock_jump_s`` is something else: after it, the log covers a stretch of
+time a second time, and re-sorting would interleave two passes of the train over the
+same seconds, pairing forces with the slip of another moment (a "valid" curve with a
+wrong COF).  Which pass holds the right stamps cannot be told from the log, so:
+
+* the stretch covered twice is refused in that log, in both passes, and counted with
+  the line numbers of the jump (the cycles there are rejected ``data_gap``);
+* when the other logs of the run do not jump at the same moment (their recorder's clock
+  did not step), the two passes of the jumping log are offset against them by the jump:
+  the shorter pass is refused as well (the longer is taken to agree with the other
+  logs), and the note says so.  A jump in every log at once (one recorder clock for
+  all) keeps both passes, which agree with each other.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+#: jumps of different logs closer than this [s] in their first pass are "the same moment"
+SAME_MOMENT_S = 2.0
+
+
+def clock_jumps(t_ns: np.ndarray, min_jump_s: float) -> np.ndarray:
+    """Indices ``i`` (in written order) after which the stamps step back by more than
+    ``min_jump_s`` seconds: ``t[i + 1] < t[i] - min_jump_s``."""
+    t = np.asarray(t_ns, np.int64)
+    if len(t) < 2:
+        return np.zeros(0, np.intp)
+    return np.flatnonzero(np.diff(t) < -int(min_jump_s * 1e9))
+
+
+def refuse_clock_jumps(logs: dict, min_jump_s: float, notes: list, drop_rows) -> dict:
+    """``logs`` without the samples a clock jump makes ambiguous (see the module notes).
+
+    Parameters
+    ----------
+    logs : dict of str to LogTable or None
+    min_jump_s : float
+        ``Config.min_clock_jump_s`` [s].
+    notes : list of str
+        Appended: one note per jumping log (its lines, the jump, what was refused).
+    drop_rows : callable
+        ``drop_rows(table, bad_mask, notes, what) -> table`` (the sync stage's counted
+        row dropper).
+    """
+    jumps = {}
+    for key, tab in logs.items():
+        if tab is not None and len(tab) > 1:
+            j = clock_jumps(tab.utc_ns, min_jump_s)
+            if len(j):
+                jumps[key] = j
+    if not jumps:
+        return logs
+    moments = {k: tab_t for k, tab_t in
+               ((k, logs[k].utc_ns[j]) for k, j in jumps.items())}
+    present = [k for k, tab in logs.items() if tab is not None and len(tab) > 1]
+    out = dict(logs)
+    for key, j in jumps.items():
+        tab = logs[key]
+        t = np.asarray(tab.utc_ns, np.int64)
+        bad = np.zeros(len(t), bool)
+        shared = all(
+            k in moments and np.min(np.abs(moments[k][:, None] - t[j][None, :]), axis=0).max()
+            <= SAME_MOMENT_S * 1e9 for k in present)
+        pos = np.arange(len(t))
+        lines = np.asarray(tab.line) if len(tab.line) == len(t) else pos + 1
+        for i in j:  # one iteration per jump (a handful), not per sample
+            lo, hi = t[i + 1], t[i]
+            bad |= (t >= lo) & (t <= hi)          # the stretch covered twice
+            if not shared:                         # offset against the other logs
+                before, after = pos <= i, pos > i
+                bad |= before if before.sum() < after.sum() else after
+        back = ", ".join(f"{(t[i] - t[i + 1]) * 1e-9:.1f} s at line {int(lines[i + 1])}"
+                         for i in j[:3]) + (", ..." if len(j) > 3 else "")
+        why = ("in every log at once: the stretch covered twice refused" if shared else
+               "in this log only: it is offset against the other logs by the jump, so its "
+               "shorter part and the stretch covered twice refused")
+        out[key] = drop_rows(tab, bad, notes,
+                             f"samples refused after the clock jumped back ({back}; {why})")
+    return out
