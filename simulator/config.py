@@ -511,6 +511,12 @@ class SimConfig:
     ``delta_v_kmh``, ``delta_v_spread_kmh``, ``normal_force_n``, ``adcs_rate_hz`` and
     ``gps_rate_hz`` are the campaign's recorder settings (ranges and meaning in
     :class:`RecorderSettings`); ``NightSpec.run_recorders`` overrides them per run.
+    ``spectral_scene`` chooses what the camera-2/3 frames show when ``spectral_video``
+    is on (:data:`trispec.simulator.spectra.SCENES`: ``pattern``, the default moving
+    sine pattern; ``layers``, rail-head spectra of the friction-setting layer;
+    ``layers_no_information``, the same layers mixed independently of friction);
+    ``spectral_noise`` scales their sensor noise (1 = a ~12-bit camera; 0..10).
+    Neither changes any other file of the campaign or the truth.
     """
 
     seed: int = 0
@@ -526,6 +532,8 @@ class SimConfig:
     realities: Realities = field(default_factory=Realities.all)
     video: bool = True
     spectral_video: bool = False
+    spectral_scene: str = "pattern"
+    spectral_noise: float = 1.0
     frames_per_segment: int = 250
     jpeg_quality: int = 50
     curve_classes: dict = field(default_factory=lambda: dict(CURVE_CLASSES))
@@ -551,6 +559,21 @@ class SimConfig:
         for n in self.nights:
             for ri in n.run_recorders or {}:
                 self.recorder_for(n, ri)
+        from .spectra import SCENES
+
+        if self.spectral_scene not in SCENES:
+            raise SimConfigError(
+                f"Invalid spectral_scene {self.spectral_scene!r}. Allowed values are "
+                f"{list(SCENES)}."
+            )
+        if not (0.0 <= float(self.spectral_noise) <= 10.0):
+            raise SimConfigError(
+                f"spectral_noise must be within 0..10, got {self.spectral_noise}."
+            )
+        if self.spectral_scene != "pattern" and not self.spectral_video:
+            raise SimConfigError(
+                f"spectral_scene={self.spectral_scene!r} needs spectral_video=True."
+            )
         if self.frames_per_segment < 2:
             raise SimConfigError(
                 f"frames_per_segment must be >= 2, got {self.frames_per_segment}."
@@ -608,6 +631,8 @@ class SimConfig:
         video: bool = True,
         spectral_video: bool = False,
         step_s: float = 1.5,
+        spectral_scene: str = "pattern",
+        spectral_noise: float = 1.0,
         train_speed_kmh: float = 80.0,
         delta_v_kmh: float | None = None,
         delta_v_spread_kmh: float | None = None,
@@ -626,6 +651,11 @@ class SimConfig:
         seed, nights, runs_per_night, duration_s, realities, video, spectral_video
             Seed, number of nights, runs per night, run length [s], realities
             (``Realities.parse``), camera-1 video, spectral (cameras 2 and 3) video.
+        spectral_scene : str
+            What the spectral frames show (``trispec.simulator.spectra.SCENES``):
+            ``pattern`` (default), ``layers`` or ``layers_no_information``.
+        spectral_noise : float
+            Factor on the spectral cameras' sensor noise (0..10, default 1).
         step_s, train_speed_kmh, normal_force_n, adcs_rate_hz, gps_rate_hz : float
             Recorder settings of every run (:class:`RecorderSettings`).
         delta_v_kmh, delta_v_spread_kmh : float or None
@@ -674,6 +704,8 @@ class SimConfig:
             realities=Realities.parse(realities),
             video=bool(video),
             spectral_video=bool(spectral_video),
+            spectral_scene=str(spectral_scene),
+            spectral_noise=float(spectral_noise),
             **dataclasses.asdict(rec),
         )
 
@@ -727,4 +759,10 @@ class SimConfig:
                 return [conv(v) for v in x]
             return x
 
-        return {f.name: conv(getattr(self, f.name)) for f in fields(self)}
+        out = {f.name: conv(getattr(self, f.name)) for f in fields(self)}
+        if out.get("spectral_scene") == "pattern":
+            # the default: config.json as before the options existed
+            del out["spectral_scene"]
+            if out.get("spectral_noise") == 1.0:
+                del out["spectral_noise"]
+        return out

@@ -720,7 +720,34 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
         out.run_row[f"jitter_us_{key}"] = st["jitter_us"]
     out.run_row["stamps_frames"] = applied_stamps["1.log"]["kind"]
     out.run_row["_delta_v_kmh"] = dvk
+    scene = getattr(cfg, "spectral_scene", "pattern")
+    if scene != "pattern" and cfg.spectral_video:
+        _spectral_scenes(cfg, spec, out, starts, scene)
     return out
+
+
+def _spectral_scenes(cfg: SimConfig, spec: RunSpec, out: RunOutput, starts, scene: str):
+    """Replace the odometer of the camera-2/3 frames by spectral frame states.
+
+    Draws only from ``aux_rng`` purposes 200+ (see :mod:`trispec.simulator.spectra`),
+    so logs, truth and camera 1 do not change.
+    """
+    from . import spectra
+    from .video import CAM_SIZE
+
+    mix = spectra.mix_names_for(out.cycles, scene,
+                                aux_rng(cfg.seed, spec.night_index, spec.run_index, 200))
+    for cam in (2, 3):
+        fr = out.frames[cam]
+        rng = aux_rng(cfg.seed, spec.night_index, spec.run_index, 200 + cam)
+        key = (int(cfg.seed), int(spec.night_index), int(spec.run_index), 104729, 300 + cam)
+        sc = spectra.SpectralRunScene.build(cam, CAM_SIZE[cam], fr["t"], np.asarray(starts),
+                                            mix, rng, key,
+                                            getattr(cfg, "spectral_noise", 1.0))
+        odo = np.empty(len(fr["odo"]), object)
+        odo[:] = [spectra.SpectralFrame(o, sc, i) for i, o in enumerate(fr["odo"])]
+        fr["odo"] = odo
+        fr["spectral_mix"] = mix
 
 
 def _pick(rng, pool, flag):

@@ -99,8 +99,20 @@ def decode_frame_number(img: np.ndarray) -> int:
 
 
 def render_gray16(cam: int, number: int, odometer_m: float) -> np.ndarray:
-    """16-bit grey spectral frame with the same 20-bit block code at the top."""
+    """16-bit grey spectral frame with the same 20-bit block code at the top.
+
+    With ``SimConfig.spectral_scene="pattern"`` (the default) the frame is a grey sine
+    pattern moving with the odometer.  In a layers scene ``odometer_m`` is a
+    :class:`trispec.simulator.spectra.SpectralFrame` and the frame shows the rail head
+    and its layer spectra (layout in :mod:`trispec.simulator.spectra`).
+    """
     w, h = CAM_SIZE[cam]
+    scene = getattr(odometer_m, "scene", None)
+    if scene is not None:
+        img = np.clip(np.rint(scene.render(odometer_m.index, float(odometer_m))), 0, 65535)
+        img = img.astype(np.uint16)
+        img[:_BLOCK_H] = _code_strip(number, w).astype(np.uint16) * 257
+        return img
     x = np.arange(w)
     base = (20000 + 8000 * np.sin(2 * np.pi * (x / w + 0.1 * odometer_m))).astype(np.uint16)
     img = np.broadcast_to(base, (h, w)).copy()
