@@ -363,11 +363,11 @@ def _write_run(config, rdir: Path, res, real: Realities, rng, spec, track) -> di
     if config.spectral_video:
         for cam in (2, 3):
             fr = res.frames[cam]
-            nums, odo = fr["numbers"], fr["odo"]
+            nums, odo, scene = fr["numbers"], fr["odo"], fr.get("scene")
             nseg = (len(nums) + fps - 1) // fps
             for k in range(nseg):
                 sl = slice(k * fps, (k + 1) * fps)
-                frames = (vid.render_gray16(cam, n, o)
-                          for n, o in zip(nums[sl], odo[sl], strict=True))
+                frames = (vid.render_gray16(cam, n, o, scene=scene, index=i)
+                          for i, n, o in zip(range(k * fps, len(nums)), nums[sl], odo[sl]))
                 vid.write_gray16(rdir / str(cam) / f"{k:03d}.avi", cam, frames)
     return info

@@ -727,7 +727,7 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
 
 
 def _spectral_scenes(cfg: SimConfig, spec: RunSpec, out: RunOutput, starts, scene: str):
-    """Replace the odometer of the camera-2/3 frames by spectral frame states.
+    """Attach a spectral scene to the camera-2/3 frames (``frames[cam]["scene"]``).
 
     Draws only from ``aux_rng`` purposes 200+ (see :mod:`trispec.simulator.spectra`),
     so logs, truth and camera 1 do not change.
@@ -744,9 +744,7 @@ def _spectral_scenes(cfg: SimConfig, spec: RunSpec, out: RunOutput, starts, scen
         sc = spectra.SpectralRunScene.build(cam, CAM_SIZE[cam], fr["t"], np.asarray(starts),
                                             mix, rng, key,
                                             getattr(cfg, "spectral_noise", 1.0))
-        odo = np.empty(len(fr["odo"]), object)
-        odo[:] = [spectra.SpectralFrame(o, sc, i) for i, o in enumerate(fr["odo"])]
-        fr["odo"] = odo
+        fr["scene"] = sc
         fr["spectral_mix"] = mix
 
 

@@ -56,7 +56,6 @@ __all__ = [
     "SCENES",
     "SCENE_ROW0",
     "WAVELENGTH_NM",
-    "SpectralFrame",
     "SpectralRunScene",
     "endmember_reflectance",
     "wavelengths",
@@ -113,26 +112,6 @@ def _planck(lam_nm, temp_k):
     x = 1.4388e-2 / (lam * temp_k)
     b = 1.0 / (lam ** 5 * np.expm1(x))
     return b / b.max()
-
-
-class SpectralFrame(float):
-    """A camera-2/3 frame's odometer [m] that also carries its spectral state.
-
-    ``trispec.simulator.campaign`` hands the renderer ``(camera, frame number,
-    odometer)``; in a layers scene the odometer values are these objects, so
-    :func:`trispec.simulator.video.render_gray16` can draw the layers without a
-    change of that interface.  As a float it is the odometer.
-    """
-
-    scene: "SpectralRunScene"
-    index: int
-
-    def __new__(cls, odometer_m: float, scene: "SpectralRunScene", index: int):
-        """Odometer ``odometer_m`` [m] of written frame ``index`` of ``scene``."""
-        obj = super().__new__(cls, odometer_m)
-        obj.scene = scene
-        obj.index = int(index)
-        return obj
 
 
 class SpectralRunScene:

@@ -98,18 +98,19 @@ def decode_frame_number(img: np.ndarray) -> int:
     return val
 
 
-def render_gray16(cam: int, number: int, odometer_m: float) -> np.ndarray:
+def render_gray16(cam: int, number: int, odometer_m: float, scene=None,
+                  index: int = 0) -> np.ndarray:
     """16-bit grey spectral frame with the same 20-bit block code at the top.
 
-    With ``SimConfig.spectral_scene="pattern"`` (the default) the frame is a grey sine
-    pattern moving with the odometer.  In a layers scene ``odometer_m`` is a
-    :class:`trispec.simulator.spectra.SpectralFrame` and the frame shows the rail head
-    and its layer spectra (layout in :mod:`trispec.simulator.spectra`).
+    Without ``scene`` (``SimConfig.spectral_scene="pattern"``, the default) the frame is
+    a grey sine pattern moving with the odometer.  With a
+    :class:`trispec.simulator.spectra.SpectralRunScene` the frame (written frame
+    ``index`` of the run) shows the rail head and its layer spectra (layout in
+    :mod:`trispec.simulator.spectra`).
     """
     w, h = CAM_SIZE[cam]
-    scene = getattr(odometer_m, "scene", None)
     if scene is not None:
-        img = np.clip(np.rint(scene.render(odometer_m.index, float(odometer_m))), 0, 65535)
+        img = np.clip(np.rint(scene.render(index, float(odometer_m))), 0, 65535)
         img = img.astype(np.uint16)
         img[:_BLOCK_H] = _code_strip(number, w).astype(np.uint16) * 257
         return img

@@ -117,7 +117,7 @@ def scene_curves(scene: str, n_nights=4, per_night=24, frames=3, seed=0) -> pd.D
         for cam in (2, 3):
             sc = ss.SpectralRunScene.build(cam, CAM_SIZE[cam], t, starts, mix, rng,
                                            (seed, g, cam))
-            imgs = np.stack([render_gray16(cam, i, ss.SpectralFrame(0.5 * i, sc, i))
+            imgs = np.stack([render_gray16(cam, i, 0.5 * i, scene=sc, index=i)
                              for i in range(len(t))])
             lay = sp.frame_layout(imgs[:16])
             f = sp.frame_features(imgs, lay)["features"]
