@@ -522,6 +522,7 @@ def ehl_cof(
     inlet_temperature,
     shear_modulus=np.inf,
     heating=True,
+    maxwell_method="analytic",
 ):
     """Full-film COF of an Eyring / Maxwell-Eyring layer against field slip [-].
 
@@ -547,6 +548,10 @@ def ehl_cof(
         ``G'`` [Pa]; ``inf`` gives the Eyring layer of Eq. 3.25.
     heating : bool
         Frictional heating (the App. D temperature-friction coupling) or ``T_f = T_i``.
+    maxwell_method : {"analytic", "table"}
+        How the App. H Maxwell-Eyring field is integrated (see
+        :func:`trispec.model.thermal.thermal_eyring_friction`); the inversion uses
+        ``"table"``.
 
     Returns
     -------
@@ -589,6 +594,7 @@ def ehl_cof(
         temperature_viscosity_index,
         isothermal=not heating,
         shear_modulus=shear_modulus,
+        maxwell_method=maxwell_method,
     ).friction_force
     return np.sign(sp) * f / contact.normal_load
 

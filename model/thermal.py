@@ -609,13 +609,18 @@ def solve_thermal_fixed_point(
     hi = ti + c * f_lo
     f_hi = np.asarray(friction_at_temperature(hi), dtype=float) * np.ones_like(lo)
     g_hi = hi - ti - c * f_hi
+    # F may rise with T by round-off (or by the 2e-4 of a tabulated Maxwell field):
+    # within 1e-3 of the heating c F(T_i) the root is T_i + c F(T_i) itself
+    slack = 1e-3 * np.abs(c * f_lo)
+    flat = (g_hi < 0) & (g_hi >= -slack - 1e-12 * np.maximum(1.0, np.abs(hi)))
+    g_hi = np.where(flat, 0.0, g_hi)
     if np.any(g_hi < -1e-12 * np.maximum(1.0, np.abs(hi))):
         raise ConvergenceError(
             "solve_thermal_fixed_point: the friction increases with temperature, the "
             "bracket [T_i, T_i + c F(T_i)] does not hold the root; F(T) must be "
             "non-increasing."
         )
-    done = (hi - lo) <= xtol
+    done = ((hi - lo) <= xtol) | flat
     t = np.where(done, hi, lo)
     f_t = np.where(done, f_hi, f_lo)
     side = np.zeros(lo.shape, dtype=int)
@@ -690,6 +695,7 @@ def thermal_eyring_friction(
     isothermal=False,
     xtol=1e-6,
     shear_modulus=np.inf,
+    maxwell_method="analytic",
 ):
     """EHL friction with frictional heating: the second half of the App. D scheme.
 
@@ -733,6 +739,10 @@ def thermal_eyring_friction(
     shear_modulus : array_like, default inf
         ``G'`` of a Maxwell-Eyring layer [Pa]; ``inf`` (per element) is the Eyring
         layer of Eq. 3.25.
+    maxwell_method : {"analytic", "table"}
+        The App. H field by quadrature, or its table
+        (:func:`trispec.model.viscoelastic.eyring_ellipse_friction_table`, within
+        2e-4, some 20 times faster; the rheology inversion uses it).
 
     Returns
     -------
@@ -786,7 +796,7 @@ def thermal_eyring_friction(
         if maxwell.any():
             fm = scale * viscoelastic_friction_force(gd, eta, eyring_stress, g_finite, vp,
                                                      semi_axis_x, semi_axis_y, law="eyring",
-                                                     method="analytic")
+                                                     method=maxwell_method)
             f = np.where(maxwell, fm, f)
         return f
 

@@ -284,10 +284,12 @@ def ellipse_friction(xi, deborah, law="eyring", n=None, method="rk4", n_steps=40
         Viscous element, one of :data:`trispec.model.shear.SHEAR_LAWS`.
     n : float, optional
         Exponent of Eq. 6.8.
-    method : {"rk4", "analytic"}
+    method : {"rk4", "analytic", "table"}
         ``"rk4"``: App. G numerical stress field; ``"analytic"``: App. H stress fields
         (laws ``"newtonian"``, ``"elastic_plastic"``, ``"eyring"`` only; the Newtonian
-        case uses the closed form Eq. I.4 with the exact ``f(D)`` of Eq. I.5).
+        case uses the closed form Eq. I.4 with the exact ``f(D)`` of Eq. I.5);
+        ``"table"``: law ``"eyring"`` only, the ``"analytic"`` values interpolated
+        (:func:`eyring_ellipse_friction_table`, some 20 times faster, within 2e-4).
     n_steps, max_steps : int
         RK4 step control, see :func:`maxwell_stress_rk4`.
 
@@ -303,9 +305,12 @@ def ellipse_friction(xi, deborah, law="eyring", n=None, method="rk4", n_steps=40
     gives the viscous ``tau_bar(xi)`` of the law; ``D -> inf`` gives the elastic
     ``8 xi / (3 pi D)``.
     """
-    check_option("method", method, ("rk4", "analytic"))
+    check_option("method", method, ("rk4", "analytic", "table"))
     _check_law(law, n)
     x, d = np.broadcast_arrays(np.asarray(xi, dtype=float), _check_positive("deborah", deborah))
+    if method == "table":
+        check_option("law", law, ("eyring",))
+        return eyring_ellipse_friction_table(x, d)
     if method == "analytic":
         check_option("law", law, ANALYTIC_LAWS)
         if law == "newtonian":
@@ -321,6 +326,83 @@ def ellipse_friction(xi, deborah, law="eyring", n=None, method="rk4", n_steps=40
     t = _hermite(2.0 * np.sin(phi), h, tau, dtau)
     fbar = 4.0 / np.pi * np.sum(w * t * np.cos(phi) ** 2, axis=-1)
     return (np.sign(x).ravel() * fbar).reshape(shape)
+
+
+# Grid of the tabulated Maxwell-Eyring ellipse friction: u = ln(xi), w = ln(D / sqrt(1 + xi^2))
+_TABLE_U = (-12.0, 60.0, 0.5)
+_TABLE_W = (-16.0, 12.0, 0.1)
+_TABLE = []
+
+
+_TABLE_PAD = 4  # nodes beyond each end, so that the spline's end conditions stay outside
+
+
+def _eyring_table():
+    """B-spline coefficients of :func:`eyring_ellipse_friction_table` (once per process)."""
+    if not _TABLE:
+        from scipy import ndimage
+
+        pad = _TABLE_PAD
+        nu = round((_TABLE_U[1] - _TABLE_U[0]) / _TABLE_U[2])
+        nw = round((_TABLE_W[1] - _TABLE_W[0]) / _TABLE_W[2])
+        u = _TABLE_U[0] + _TABLE_U[2] * np.arange(-pad, nu + 1 + pad)
+        w = _TABLE_W[0] + _TABLE_W[2] * np.arange(-pad, nw + 1 + pad)
+        xi = np.exp(u)[:, None]
+        d = np.hypot(1.0, xi) * np.exp(w)[None, :]
+        f = ellipse_friction(xi, d, law="eyring", method="analytic")
+        _TABLE.append(ndimage.spline_filter(np.log(f / np.arcsinh(xi)), order=3, mode="nearest"))
+    return _TABLE[0]
+
+
+def eyring_ellipse_friction_table(xi, deborah):
+    """Maxwell-Eyring ``F_bar(xi, D)`` of Eq. 6.17 from a table of the App. H values [-].
+
+    Parameters
+    ----------
+    xi : array_like
+        Dimensionless shear rate (Eq. 6.2) [-].
+    deborah : array_like
+        Deborah number (Eq. 6.14) [-], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``F_bar``, odd in ``xi``.
+
+    Notes
+    -----
+    ``ln(F_bar / asinh|xi|)`` is smooth in ``u = ln|xi|`` and ``w = ln(D / sqrt(1 +
+    xi^2))`` (``D / sqrt(1 + xi^2)`` is the length of the entry transient, see
+    ``_layer``): a bicubic spline of the App. H quadrature (``method="analytic"``,
+    Eq. H.11 in Eq. 6.17) on ``u`` in [-12, 60] (step 0.5) and ``w`` in [-16, 12]
+    (step 0.1).  Outside: ``u`` is clamped (below, ``F_bar`` is linear in ``xi``;
+    above, ``xi > 1e26``, far beyond any contact (``xi`` ~ 1e12 at most), the error
+    grows by ~1 % per unit of ``u``), ``w < -16`` is the viscous limit
+    ``asinh(xi)`` (to 1e-7) and ``w > 12`` the elastic limit ``8 xi / (3 pi D)``
+    (section 6.2.3.1).  Against the analytic quadrature within 2e-4 relative, the
+    size of that quadrature's own error (48 against 96 Gauss nodes: 3e-4).  Used by
+    the rheology inversion, where the Maxwell-Eyring field is evaluated some 10^5
+    times a curve inside the heating fixed point (App. D).
+    """
+    x = np.asarray(xi, dtype=float)
+    d = _check_positive("deborah", deborah)
+    x, d = np.broadcast_arrays(x, d)
+    a = np.abs(x)
+    with np.errstate(divide="ignore"):
+        u = np.log(a)
+        w = np.log(d) - np.log(np.hypot(1.0, a))
+    from scipy import ndimage
+
+    iu = (np.clip(u, _TABLE_U[0], _TABLE_U[1]) - _TABLE_U[0]) / _TABLE_U[2] + _TABLE_PAD
+    iw = (np.clip(w, _TABLE_W[0], _TABLE_W[1]) - _TABLE_W[0]) / _TABLE_W[2] + _TABLE_PAD
+    ratio = np.exp(
+        ndimage.map_coordinates(
+            _eyring_table(), [iu.ravel(), iw.ravel()], order=3, prefilter=False, mode="nearest"
+        )
+    ).reshape(x.shape)
+    f = ratio * np.arcsinh(a)
+    f = np.where(w > _TABLE_W[1], 8.0 * a / (3.0 * np.pi * d), f)
+    return np.sign(x) * f
 
 
 def maxwell_newton_integral(deborah):
@@ -439,7 +521,7 @@ def viscoelastic_friction_force(
         Viscous element (:data:`trispec.model.shear.SHEAR_LAWS`).
     n : float, optional
         Exponent of Eq. 6.8.
-    method : {"rk4", "analytic"}
+    method : {"rk4", "analytic", "table"}
         See :func:`ellipse_friction`.
 
     Returns

@@ -143,7 +143,9 @@ def ar1_inflation(residual) -> float:
     return (1.0 + rho) / (1.0 - rho)
 
 
-def batched_least_squares(residual, x0, lower, upper, max_iter=100, ftol=1e-10, xtol=1e-10):
+def batched_least_squares(
+    residual, x0, lower, upper, max_iter=100, ftol=1e-10, xtol=1e-10, stop_when=None
+):
     """Levenberg-Marquardt for many independent small problems at once, within bounds.
 
     Parameters
@@ -160,6 +162,10 @@ def batched_least_squares(residual, x0, lower, upper, max_iter=100, ftol=1e-10, 
         still active).
     ftol, xtol : float
         Relative cost decrease and relative step below which a problem stops.
+    stop_when : callable, optional
+        ``stop_when(X) -> (len(X),) bool``: problems whose accepted parameters satisfy
+        it stop there (not counted as converged), e.g. a fit that has run into a
+        limit where the model no longer depends on a parameter.
 
     Returns
     -------
@@ -226,6 +232,8 @@ def batched_least_squares(residual, x0, lower, upper, max_iter=100, ftol=1e-10, 
         lam[idx[~ok]] *= 4.0
         stop = (ok & small) | (lam[idx] > 1e10) | (~ok & small)
         conv[idx[stop & (lam[idx] <= 1e10)]] = True
+        if stop_when is not None:
+            stop = stop | (ok & np.asarray(stop_when(xn), bool))
         active[idx[stop]] = False
     return x, jac(x, every, r), r, conv
 

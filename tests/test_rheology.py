@@ -175,9 +175,16 @@ def test_round_trip_maxwell(layer, noise, model):
         assert "maxwell tried" in res.reason
     assert res.status["shear_modulus_pa"] == "fitted"
     assert res.values["shear_modulus_pa"] == pytest.approx(45e6, rel=0.20)
-    # tau_0 is either recovered or flagged: never a confident wrong number
-    ok = res.values["eyring_stress_pa"] == pytest.approx(r.eyring_stress, rel=0.10)
-    assert ok or res.status["eyring_stress_pa"] != "fitted"
+    # each parameter is either recovered within its 95 % interval or flagged: never a
+    # confident wrong number
+    for name, true in (
+        ("eyring_stress_pa", r.eyring_stress),
+        ("pressure_viscosity_index", r.pressure_viscosity_index),
+        ("temperature_viscosity_index", r.temperature_viscosity_index),
+        ("shear_modulus_pa", r.shear_modulus),
+    ):
+        lo, hi = res.intervals[name]
+        assert lo <= true <= hi or res.status[name] != "fitted", (name, lo, hi, true)
     assert np.isfinite(res.values["shear_modulus_app_j_pa"])
 
 

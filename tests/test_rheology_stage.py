@@ -186,12 +186,17 @@ def test_invert_cli_bl_and_auto(tmp_path):
         ],
     )
     assert run.exit_code == 0, run.output
-    out = json.loads(run.output)
+    assert run.stderr == ""  # everything given: nothing assumed
+    out = json.loads(run.stdout)
     assert out["model"] == "bl"
     assert out["f_c"] == pytest.approx(0.30, rel=0.03)
     assert out["s_ep_pct"] == pytest.approx(0.4, rel=0.10)
     run = CliRunner().invoke(invert, [str(path)])
-    assert run.exit_code == 0 and json.loads(run.output)["model"] == "bl"
+    # outside an output tree without --normal-load / --speed-kmh: the nominal values,
+    # said on stderr (the JSON on stdout stays clean)
+    assert run.exit_code == 0 and json.loads(run.stdout)["model"] == "bl"
+    assert "nominal normal load 1200 N" in run.stderr and "nominal speed 80 km/h" in run.stderr
+    assert json.loads(run.stdout)["inputs"]["sources"]["speed_kmh"] == "nominal default"
     bad = tmp_path / "bad.tsv"
     bad.write_text("slip\tmu\n1\t2\n")
     run = CliRunner().invoke(invert, [str(bad)])

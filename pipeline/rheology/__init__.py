@@ -46,8 +46,21 @@ fitted parameter carries a standard error and a status (``result``).
 
 Model choice
 ------------
-Per curve, by the Bayesian information criterion (``select``): Maxwell-Eyring only
-where Eyring cannot describe the curve and its ``G'`` is identified.
+Per curve (``select``): BIC and AICc of every fit, which parameters sit at a bound
+and which the data identify (95 % interval from the covariance inside the bounds;
+for ``G'`` also the profile likelihood at the Eyring limit); a model with a
+parameter at a bound is not chosen while a model without one is admissible;
+Maxwell-Eyring is fitted only where the score test of ``G'`` at the Eyring limit
+(``invert.maxwell_screen``) or an Eyring fit at a bound says the curve can identify
+``G'``, and chosen only where ``G'`` is identified.  The reason, with every
+criterion, is in ``InversionResult.reason`` and ``.criteria``.
+
+Bulk
+----
+:func:`invert_many` fits BL, Eyring and Maxwell-Eyring each in one batched
+Levenberg-Marquardt over all curves (the Maxwell-Eyring field of App. H tabulated,
+``model.viscoelastic.eyring_ellipse_friction_table``, warm-started from the Eyring
+fits); the contact is made once per load.
 
 Field curves
 ------------
@@ -99,13 +112,16 @@ from .invert import (
     CHOICES,
     EYRING_NAMES,
     MAXWELL_MAX_SHEAR_MODULUS,
+    MAXWELL_NAMES,
     fit_bl,
     fit_bl_batch,
     fit_class,
     fit_eyring,
     fit_eyring_batch,
+    fit_maxwell_batch,
     invert_curve,
     invert_many,
+    maxwell_screen,
 )
 from .prepare import MIN_SLIP_PCT, PreparedCurve, prepare_curve
 from .result import IDENTIFIED_REL_SE, InversionResult
@@ -113,9 +129,12 @@ from .select import (
     MAXWELL_MIN_BIC_GAIN,
     MISFIT_RMS_RATIO,
     MISFIT_RUNS_Z,
+    aicc,
     choose_model,
     eyring_misfit,
     runs_z,
+    shear_modulus_profile,
+    within_noise,
 )
 from .stage import (
     STAGE_COLUMNS,
@@ -169,22 +188,28 @@ __all__ = [
     "MAXWELL_MIN_BIC_GAIN",
     "MISFIT_RMS_RATIO",
     "MISFIT_RUNS_Z",
+    "aicc",
     "choose_model",
     "eyring_misfit",
     "runs_z",
+    "shear_modulus_profile",
+    "within_noise",
     # invert
     "BL_NAMES",
     "BOUNDS",
     "CHOICES",
     "EYRING_NAMES",
     "MAXWELL_MAX_SHEAR_MODULUS",
+    "MAXWELL_NAMES",
     "fit_bl",
     "fit_bl_batch",
     "fit_class",
     "fit_eyring",
     "fit_eyring_batch",
+    "fit_maxwell_batch",
     "invert_curve",
     "invert_many",
+    "maxwell_screen",
     # stage
     "STAGE_COLUMNS",
     "STAGE_PARAMETERS",

@@ -13,7 +13,9 @@ evaluates the full-film model directly (``model.layer.ehl_cof``) on a curve binn
 at most ``max_points`` slips.  :func:`invert_many` fits the BL and Eyring models of
 all curves in one batched Levenberg-Marquardt
 (:func:`trispec.pipeline.lsq.batched_least_squares`), one vectorised forward
-evaluation per trial for all curves; only Maxwell-Eyring fits run per curve.
+evaluation per trial for all curves; the Maxwell-Eyring fits of the curves Eyring
+cannot describe run in one such batch as well (:func:`fit_maxwell_batch`), with the
+App. H field tabulated (:data:`MAXWELL_METHOD`).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import math
 
 import numpy as np
 
-from trispec.model.errors import check_option
+from trispec.model.errors import ConvergenceError, check_option
 from trispec.model.film import (
     ROELANDS_REFERENCE_PRESSURE,
     ROELANDS_VISCOSITY_INFINITY,
@@ -51,8 +53,15 @@ from ..lsq import (
 )
 from .estimates import app_j_shear_modulus, bl_start, eyring_start
 from .prepare import MIN_SLIP_PCT, PreparedCurve, prepare_curve
-from .result import IDENTIFIED_REL_SE, InversionResult, parameter_statuses, weighted_rms
-from .select import auto_choice, bic, choose_model
+from .result import (
+    IDENTIFIED_REL_SE,
+    Z95,
+    InversionResult,
+    correlations,
+    parameter_statuses,
+    weighted_rms,
+)
+from .select import aicc, auto_choice, bic, choose_model, shear_modulus_profile
 
 __all__ = [
     "BL_NAMES",
@@ -60,12 +69,15 @@ __all__ = [
     "CHOICES",
     "EYRING_NAMES",
     "MAXWELL_MAX_SHEAR_MODULUS",
+    "MAXWELL_NAMES",
     "fit_bl",
     "fit_bl_batch",
     "fit_class",
     "fit_eyring",
     "fit_eyring_batch",
+    "fit_maxwell_batch",
     "invert_curve",
+    "maxwell_screen",
     "invert_many",
 ]
 
@@ -91,6 +103,17 @@ BL_NAMES = ("boundary_friction", "log_elastic_plastic_slip")
 EYRING_NAMES = ("log_eyring_stress", "pressure_viscosity_index", "temperature_viscosity_index")
 """Fitted parameters of the Eyring model with heating, in order."""
 
+MAXWELL_NAMES = (*EYRING_NAMES, "log_shear_modulus")
+"""Fitted parameters of the Maxwell-Eyring model with heating, in order."""
+
+MAXWELL_LM = {"max_iter": 60, "ftol": 1e-9, "xtol": 1e-9}
+"""Levenberg-Marquardt settings of the batched Maxwell-Eyring fits (a cost change of
+1e-9 is far below what a parameter's standard error moves it by)."""
+
+MAXWELL_METHOD = "table"
+"""App. H field of the Maxwell-Eyring fits: the table of the analytic quadrature
+(``model.viscoelastic.eyring_ellipse_friction_table``, within 2e-4 of it)."""
+
 _BATCHED = "batched Levenberg-Marquardt"
 
 
@@ -112,6 +135,15 @@ def _rss(wres, w):
 # --------------------------------------------------------------------------- results
 
 
+def _interval(v, se, log=False, scale=1.0):
+    """95 % interval in output units of a fitted form ``v +- 1.96 se`` (``exp`` if log)."""
+    lo, hi = v - Z95 * se, v + Z95 * se
+    if log:
+        return (scale * math.exp(lo), scale * math.exp(min(hi, 700.0)))
+    return (scale * lo, scale * hi)
+
+
+
 def _bl_result(sol: LsqSolution, w) -> InversionResult:
     """InversionResult of a BL fit (:data:`BL_NAMES`) from its solution and weights."""
     names = list(BL_NAMES)
@@ -121,6 +153,7 @@ def _bl_result(sol: LsqSolution, w) -> InversionResult:
     st, se = parameter_statuses(xb, cov, lower, upper, names, np.array([xb[0], 1.0]))
     sep = math.exp(xb[1])
     rr = LayerRheology("bl", boundary_friction=float(xb[0]), elastic_plastic_slip=sep)
+    rss, n = _rss(wres, w), w.size
     return InversionResult(
         model="bl",
         rheology=rr,
@@ -128,11 +161,17 @@ def _bl_result(sol: LsqSolution, w) -> InversionResult:
         errors={"f_c": float(se[0]), "s_ep_pct": 100.0 * sep * float(se[1])},
         status={"f_c": st["boundary_friction"], "s_ep_pct": st["log_elastic_plastic_slip"]},
         rms=weighted_rms(wres, w),
-        bic=bic(_rss(wres, w), w.size, 2),
-        n_points=int(w.size),
+        bic=bic(rss, n, 2),
+        aicc=aicc(rss, n, 2),
+        n_points=int(n),
         converged=sol.converged,
         message=sol.message,
         residual=wres / w,
+        correlation=correlations(cov, ["f_c", "s_ep_pct"]),
+        intervals={
+            "f_c": _interval(float(xb[0]), float(se[0])),
+            "s_ep_pct": _interval(float(xb[1]), float(se[1]), log=True, scale=100.0),
+        },
     )
 
 
@@ -164,7 +203,20 @@ def _ehl_result(
         [1.0 if n.startswith("log_") else max(abs(v), 0.05) for n, v in zip(names, xb, strict=True)]
     )
     cov = sol.covariance * ar1_inflation(wres / w)
-    st, se = parameter_statuses(xb, cov, lower, upper, names, rel)
+    st, se = parameter_statuses(
+        xb, cov, lower, upper, names, rel,
+        ceiling={"log_shear_modulus": math.log(MAXWELL_MAX_SHEAR_MODULUS)},
+    )
+    out_names = {
+        "log_eyring_stress": "eyring_stress_pa",
+        "pressure_viscosity_index": "pressure_viscosity_index",
+        "temperature_viscosity_index": "temperature_viscosity_index",
+        "log_shear_modulus": "shear_modulus_pa",
+    }
+    intervals = {
+        out_names[nm]: _interval(float(xb[i]), float(se[i]), log=nm.startswith("log_"))
+        for i, nm in enumerate(names)
+    }
     tau_ = math.exp(xb[0])
     z_ = float(xb[1])
     s0_ = float(xb[2]) if heating else 1.0
@@ -202,8 +254,6 @@ def _ehl_result(
         values["shear_modulus_pa"] = float(g_)
         errors["shear_modulus_pa"] = float(g_) * float(se[-1])
         status["shear_modulus_pa"] = st["log_shear_modulus"]
-        if g_ > MAXWELL_MAX_SHEAR_MODULUS and status["shear_modulus_pa"] == "fitted":
-            status["shear_modulus_pa"] = "not_identified"
         values["shear_modulus_app_j_pa"] = app_j_shear_modulus_pa
         status["shear_modulus_app_j_pa"] = "estimate"
     values["apparent_viscosity_pa_s"] = eta_app
@@ -229,10 +279,13 @@ def _ehl_result(
         status=status,
         rms=weighted_rms(wres, w),
         bic=bic(_rss(wres, w), w.size, len(names)),
+        aicc=aicc(_rss(wres, w), w.size, len(names)),
         n_points=int(w.size),
         converged=sol.converged,
         message=sol.message,
         residual=wres / w,
+        correlation=correlations(cov, [out_names[nm] for nm in names]),
+        intervals=intervals,
     )
 
 
@@ -339,7 +392,10 @@ def fit_eyring(
 
     def fun(p):
         tau_, z_, s0_, g_ = unpack(p)
-        f = ehl_cof(x, speed_kmh, contact, tau_, viscosity, z_, s0_, inlet_temperature, g_, heating)
+        f = ehl_cof(
+            x, speed_kmh, contact, tau_, viscosity, z_, s0_, inlet_temperature, g_, heating,
+            maxwell_method=MAXWELL_METHOD,
+        )
         return w * (f - y)
 
     model = "maxwell" if shear_modulus else "eyring"
@@ -437,16 +493,26 @@ def invert_curve(
     if model == "maxwell":
         e = fit_eyring(curve, speed_kmh, contact, **kw)
         r = fit_eyring(curve, speed_kmh, contact, shear_modulus=True, start=e.rheology, **kw)
+        shear_modulus_profile(r, e)
         r.reason = "requested"
         return r
     fits = {"bl": fit_bl(curve)}
     fits["eyring"] = fit_eyring(curve, speed_kmh, contact, **kw)
+    kw.pop("heating")
+    # the score test needs the heated model's S_0; isothermal fits keep eyring_misfit
+    screen = (
+        maxwell_screen([curve], [speed_kmh], [contact], [fits["eyring"]], **kw)[0]
+        if heating
+        else None
+    )
     return auto_choice(
         curve,
         fits,
         lambda: fit_eyring(
-            curve, speed_kmh, contact, shear_modulus=True, start=fits["eyring"].rheology, **kw
+            curve, speed_kmh, contact, shear_modulus=True, start=fits["eyring"].rheology,
+            heating=heating, **kw
         ),
+        screen,
     )
 
 
@@ -574,6 +640,267 @@ def fit_eyring_batch(
     return out
 
 
+def _maxwell_starts(curve, speed_kmh, contact, viscosity, eyring):
+    """The three starts of a Maxwell-Eyring fit (as :func:`fit_eyring`) and App. J ``G'``.
+
+    From the Eyring fit with the App. J ``G'`` (times ``3 pi / 4``), and from the tangent
+    method (Eq. 4.3-4.4) with that ``G'`` and with a layer four times softer: Maxwell
+    fits have local minima towards ``G' -> inf`` (the Eyring curve with a larger
+    ``tau_0``).
+    """
+    tangent, tau_t, z_t = eyring_start(curve, speed_kmh, contact, viscosity)
+    start = eyring.rheology if eyring is not None else None
+    if start is not None and start.model != "bl":
+        tau0 = start.eyring_stress
+        z0, s00 = start.pressure_viscosity_index, start.temperature_viscosity_index
+    else:
+        tau0, z0, s00 = tau_t, z_t, 1.5
+    x0 = [
+        math.log(max(tau0, 1.1e5)),
+        float(np.clip(z0, 0.1, 1.4)),
+        float(np.clip(s00 if np.isfinite(s00) else 1.5, 0.1, 5.0)),
+    ]
+    g_app_j = app_j_shear_modulus(curve, speed_kmh, contact, viscosity, x0[1])
+    g0 = g_app_j * 3.0 * math.pi / 4.0 if np.isfinite(g_app_j) and g_app_j > 0 else 1e8
+    lg = math.log(float(np.clip(g0, 2e5, 5e10)))
+    xt = [math.log(max(tau_t, 1.1e5)), float(np.clip(z_t, 0.1, 1.4)), 1.5]
+    return [[*x0, lg], [*xt, lg], [*xt, lg - math.log(4.0)]], tangent, g_app_j
+
+
+def fit_maxwell_batch(
+    curves,
+    speed_kmh,
+    contacts,
+    eyring=None,
+    *,
+    viscosity=DEFAULT_VISCOSITY,
+    inlet_temperature=DEFAULT_INLET_TEMPERATURE,
+) -> list:
+    """:func:`fit_eyring` with ``shear_modulus=True`` for many curves at once.
+
+    Parameters
+    ----------
+    curves : list of PreparedCurve
+    speed_kmh : array_like
+        Train speed per curve [km/h].
+    contacts : list of MeasuringContact
+        Per curve.
+    eyring : list of InversionResult, optional
+        The Eyring fits of the curves: the warm start (else the tangent method).
+    viscosity, inlet_temperature : float
+        As :func:`fit_eyring`.
+
+    Returns
+    -------
+    list of InversionResult
+
+    Notes
+    -----
+    Eq. 6.2, 6.14, 6.17 (App. H field, tabulated: :data:`MAXWELL_METHOD`) inside the
+    heating fixed point (App. D).  The three starts of every curve
+    (:func:`_maxwell_starts`) are ``3 K`` problems of one batched Levenberg-Marquardt
+    (:func:`trispec.pipeline.lsq.batched_least_squares`: one vectorised forward
+    evaluation per trial for all of them, forward-difference Jacobian columns
+    likewise): first the warm start from the Eyring fit for every curve, then the two
+    tangent-method starts for the curves whose first fit stalled or ran towards the
+    Eyring limit; the best of each curve's starts is kept.
+    """
+    k = len(curves)
+    if k == 0:
+        return []
+    x, y, w = _pad(curves)
+    v = np.asarray(speed_kmh, float).reshape(k, 1)
+    cb = _contact_batch(contacts)
+    starts, tangents, g_app = [], [], []
+    for i, c in enumerate(curves):
+        st, t, g = _maxwell_starts(
+            c, float(v[i, 0]), contacts[i], viscosity, None if eyring is None else eyring[i]
+        )
+        starts += st
+        tangents.append(t)
+        g_app.append(g)
+    rows = np.repeat(np.arange(k), 3)
+    names = list(MAXWELL_NAMES)
+    lower, upper = _bounds(names)
+
+    def forward(p, ci):
+        return ehl_cof(
+            x[ci], v[ci], _contact_rows(cb, ci), np.exp(p[:, :1]), viscosity,
+            p[:, 1:2], p[:, 2:3], inlet_temperature, np.exp(p[:, 3:4]),
+            maxwell_method=MAXWELL_METHOD,
+        )
+
+    def resid(p, idx):
+        ci = rows[idx]
+        with np.errstate(over="ignore", invalid="ignore"):
+            try:
+                f = forward(p, ci)
+            except (ValueError, ArithmeticError, ConvergenceError):
+                # the model refused a trial point of some problem: find which, one
+                # problem at a time (rare), and give those NaN (a refused step)
+                f = np.full((idx.size, x.shape[1]), np.nan)
+                for i in range(idx.size):
+                    try:
+                        f[i] = forward(p[i : i + 1], ci[i : i + 1])[0]
+                    except (ValueError, ArithmeticError, ConvergenceError):
+                        pass
+        return w[ci] * (f - y[ci])
+
+    x0 = np.array(starts)
+    # pass 1: the warm start from the Eyring fit of every curve; pass 2: the two
+    # tangent-method starts only where pass 1 ran towards the Eyring limit or stalled
+    xb = np.empty_like(x0)
+    j = np.empty((3 * k, x.shape[1], len(names)))
+    r = np.full((3 * k, x.shape[1]), np.nan)
+    conv = np.zeros(3 * k, bool)
+    first = np.arange(k) * 3
+    limit = math.log(MAXWELL_MAX_SHEAR_MODULUS)
+
+    def at_eyring_limit(p):  # beyond it the curve no longer depends on G': stop there
+        return p[:, 3] > limit
+
+    xb[first], j[first], r[first], conv[first] = batched_least_squares(
+        lambda p, idx: resid(p, first[idx]), x0[first], lower, upper,
+        stop_when=at_eyring_limit, **MAXWELL_LM
+    )
+    again = np.nonzero(~conv[first] | (xb[first, 3] > limit))[0]
+    tried = np.zeros(3 * k, bool)
+    tried[first] = True
+    if again.size:
+        more = (3 * again[:, None] + np.array([1, 2])).ravel()
+        xb[more], j[more], r[more], conv[more] = batched_least_squares(
+            lambda p, idx: resid(p, more[idx]), x0[more], lower, upper,
+            stop_when=at_eyring_limit, **MAXWELL_LM
+        )
+        tried[more] = True
+    ok = tried & np.isfinite(r).all(axis=1)
+    cost = np.where(ok, np.nansum(r**2, axis=1), np.inf).reshape(k, 3)
+    best = 3 * np.arange(k) + np.argmin(cost, axis=1)
+    cov = batched_covariances(j[best], r[best], w > 0)
+    out = []
+    for i, c in enumerate(curves):
+        m = c.slip_pct.size
+        if not np.isfinite(cost[i].min()):
+            out.append(InversionResult(
+                model="maxwell", rheology=None, message="fit failed", n_points=int(m)
+            ))
+            continue
+        sol = LsqSolution(
+            x=xb[best[i]], covariance=cov[i], residual=r[best[i], :m],
+            converged=bool(conv[best[i]]), message=_BATCHED,
+        )
+        out.append(
+            _ehl_result(
+                sol, w[i, :m], names, contact=contacts[i], viscosity=viscosity,
+                inlet_temperature=inlet_temperature, tangent=tangents[i],
+                app_j_shear_modulus_pa=g_app[i],
+            )
+        )
+    return out
+
+
+SCREEN_PROBE_SHEAR_MODULUS = 1e9
+"""``G'`` [Pa] of the score-test probe: Deborah numbers small enough for the change of
+COF to be linear in the compliance ``1/G'``, large enough to stand above round-off."""
+
+SCREEN_Z = 1.6448536269514722
+"""One-sided 5 % quantile of the score test (a finite ``G'`` only lowers the COF)."""
+
+
+def maxwell_screen(curves, speed_kmh, contacts, eyring, *, viscosity=DEFAULT_VISCOSITY,
+                   inlet_temperature=DEFAULT_INLET_TEMPERATURE):
+    """Which curves can identify ``G'``: the score test at the Eyring limit, batched.
+
+    Parameters
+    ----------
+    curves : list of PreparedCurve
+    speed_kmh : array_like
+        Per curve [km/h].
+    contacts : list of MeasuringContact
+    eyring : list of InversionResult
+        Their Eyring fits.
+    viscosity, inlet_temperature : float
+
+    Returns
+    -------
+    list of (bool, str)
+        Try Maxwell-Eyring, and why (the statistic).
+
+    Notes
+    -----
+    Rao's score test of the compliance ``c = 1/G'`` at ``c = 0`` (the Eyring layer,
+    Eq. 3.25, is the Maxwell-Eyring layer of Eq. 6.17 at ``G' = inf``): with ``d`` the
+    change of the weighted COF from ``c = 0`` to the probe
+    :data:`SCREEN_PROBE_SHEAR_MODULUS` (App. H quadrature), ``J`` the Jacobian of the
+    Eyring fit, ``r`` its weighted residual and ``d_perp`` the part of ``d`` the Eyring
+    parameters cannot absorb, ``t = (d_perp . r) / (s |d_perp|)`` with ``s^2 =
+    RSS / (n - 3)`` times the AR(1) variance factor of the residuals
+    (``lsq.ar1_inflation``) is ~N(0, 1) where the layer is Eyring.  Maxwell-Eyring is
+    tried where ``t > `` :data:`SCREEN_Z`, where the Eyring fit failed and where it has
+    a parameter at a bound.  Cost: four Eyring and one Maxwell-Eyring evaluation of
+    all curves.
+    """
+    k = len(curves)
+    out = [None] * k
+    good = []
+    for i, e in enumerate(eyring):
+        bound = sorted(p for p, v in e.status.items() if v == "at_bound") if e.rheology else []
+        if e.rheology is None:
+            out[i] = (True, "eyring fit failed")
+        elif bound:
+            out[i] = (True, f"eyring at bound: {', '.join(bound)}")
+        else:
+            good.append(i)
+    if not good:
+        return out
+    sub = [curves[i] for i in good]
+    x, y, w = _pad(sub)
+    v = np.asarray(speed_kmh, float).reshape(-1)[good][:, None]
+    cb = _contact_batch([contacts[i] for i in good])
+    p = np.array([[math.log(eyring[i].rheology.eyring_stress),
+                   eyring[i].rheology.pressure_viscosity_index,
+                   eyring[i].rheology.temperature_viscosity_index] for i in good])
+
+    def f_of(q, g=np.inf, method="analytic"):
+        return ehl_cof(x, v, cb, np.exp(q[:, :1]), viscosity, q[:, 1:2], q[:, 2:3],
+                       inlet_temperature, g, maxwell_method=method)
+
+    with np.errstate(over="ignore", invalid="ignore"):
+        try:
+            f0 = f_of(p)
+            jac = np.empty(x.shape + (3,))
+            for c in range(3):
+                h = 1e-6 * np.maximum(np.abs(p[:, c]), 1.0)
+                q = p.copy()
+                q[:, c] += h
+                jac[..., c] = w * (f_of(q) - f0) / h[:, None]
+            d = w * (f_of(p, SCREEN_PROBE_SHEAR_MODULUS) - f0)
+        except (ValueError, ArithmeticError, ConvergenceError) as exc:
+            for i in good:
+                out[i] = (True, f"score test not computable ({exc})")
+            return out
+    r = w * (y - f0)
+    a = np.einsum("knp,knq->kpq", jac, jac)
+    b = np.einsum("knp,kn->kp", jac, d)
+    coef = np.einsum("kpq,kq->kp", np.linalg.pinv(a), b)
+    d_perp = d - np.einsum("knp,kp->kn", jac, coef)
+    n = np.sum(w > 0, axis=1)
+    for j, i in enumerate(good):
+        m = curves[i].slip_pct.size
+        rr = r[j, :m]
+        s2 = float(rr @ rr) / max(m - 3, 1) * ar1_inflation(rr / w[j, :m])
+        norm = float(np.sqrt(d_perp[j] @ d_perp[j]))
+        t = float(d_perp[j] @ r[j]) / math.sqrt(s2) / norm if norm > 0 and s2 > 0 else 0.0
+        # d < 0 (a compliant layer lowers the COF): a positive t wants a finite G'
+        t = -t if np.sum(d[j]) < 0 else t
+        out[i] = (
+            bool(t > SCREEN_Z),
+            f"score test of G' at the Eyring limit t = {t:.1f} (try above {SCREEN_Z:.2f}; "
+            f"{int(n[j])} bins)",
+        )
+    return out
+
+
 def invert_many(
     curves,
     *,
@@ -616,8 +943,12 @@ def invert_many(
     -----
     BL and Eyring fits run batched over all curves (:func:`fit_bl_batch`,
     :func:`fit_eyring_batch`); Maxwell-Eyring fits (costlier, App. H field inside the
-    heating fixed point) run per curve and, under ``auto``, only for the curves
-    Eyring cannot describe (:func:`~trispec.pipeline.rheology.select.eyring_misfit`).
+    heating fixed point) run batched too (:func:`fit_maxwell_batch`, warm-started from
+    the Eyring fits) and, under ``auto``, only for the curves that can identify ``G'``
+    (:func:`maxwell_screen`: the score test at the Eyring limit, or an Eyring fit at a
+    bound).  The contact is made
+    once per load (to 0.1 N).  What is left per curve (``mapper``) is the model
+    choice.
     """
     _check_model(model)
     curves = list(curves)
@@ -661,6 +992,29 @@ def invert_many(
         if model in ("auto", "eyring", "maxwell")
         else None
     )
+    # Maxwell-Eyring: asked for, or (auto) where Eyring cannot describe the curve;
+    # one batch, warm-started from the Eyring fits
+    if model == "maxwell":
+        try_mx = list(range(len(keep)))
+    elif model == "auto":
+        screens = maxwell_screen(prepared, vk, contacts, ey, **kw)
+        try_mx = [j for j in range(len(keep)) if screens[j][0]]
+    else:
+        try_mx = []
+    if model != "auto":
+        screens = [None] * len(keep)
+    mx = [None] * len(keep)
+    if try_mx:
+        fitted = fit_maxwell_batch(
+            [prepared[j] for j in try_mx],
+            vk[try_mx],
+            [contacts[j] for j in try_mx],
+            [ey[j] for j in try_mx],
+            **kw,
+        )
+        for j, r in zip(try_mx, fitted, strict=True):
+            shear_modulus_profile(r, ey[j])
+            mx[j] = r
     tasks = [
         (
             model,
@@ -670,6 +1024,8 @@ def invert_many(
             bl[j] if bl is not None else None,
             ey[j] if ey is not None else None,
             kw,
+            mx[j],
+            screens[j],
         )
         for j in range(len(keep))
     ]
@@ -684,9 +1040,13 @@ def _finish_one(task) -> InversionResult:
     over processes or a dask cluster): the model choice, with the Maxwell-Eyring fit
     where asked for or where ``auto`` finds Eyring wanting.
     """
-    model, c, vi, ci, bl, ey, kw = task
+    model, c, vi, ci, bl, ey, kw, *rest = task
+    done = rest[0] if rest else None
+    screen = rest[1] if len(rest) > 1 else None
 
     def mx():
+        if done is not None:
+            return done
         return fit_eyring(c, vi, ci, shear_modulus=True, start=ey.rheology, **kw)
 
     if model == "bl":
@@ -696,7 +1056,7 @@ def _finish_one(task) -> InversionResult:
     elif model == "maxwell":
         r = mx()
     else:
-        r = auto_choice(c, {"bl": bl, "eyring": ey}, mx)
+        r = auto_choice(c, {"bl": bl, "eyring": ey}, mx, screen)
     if model != "auto":
         r.reason = "requested"
     return r
