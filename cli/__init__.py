@@ -1,7 +1,8 @@
 """The ``trispec-process`` command line: one thin click module per command.
 
 ``run`` (:mod:`trispec.cli.run`), ``simulate`` (:mod:`trispec.cli.simulate`), ``model``
-(:mod:`trispec.cli.model`) and ``invert`` (:mod:`trispec.cli.invert`).  The group
+(:mod:`trispec.cli.model`), ``invert`` (:mod:`trispec.cli.invert`) and ``spectra``
+(:mod:`trispec.cli.spectra`).  The group
 loads a command's module only when that command runs (or shows its own help), and
 each command imports the library it wraps inside its body, so
 ``trispec-process --help`` starts at once (click's lazy-loading pattern).
@@ -16,15 +17,19 @@ import click
 from .. import __version__
 
 #: command -> (module:attribute, the short help shown by ``trispec-process --help``).
+#: Each short help is one whole sentence that fits the command list of an 80-column
+#: terminal (at most 66 characters), so click never wraps or cuts it.
 COMMANDS = {
     "run": ("trispec.cli.run:run",
-            "Process the raw campaign CAMPAIGN into OUT (classifier.csv, curves, KML/KMZ...)."),
+            "Process a raw campaign into OUT: curves, CSVs, maps, report."),
     "simulate": ("trispec.cli.simulate:simulate",
-                 "Write a simulated raw campaign to OUT/campaign and its truth to OUT/truth."),
+                 "Write a simulated raw campaign and its ground truth."),
     "model": ("trispec.cli.model:model",
-              "Run the friction model of the thesis (contact, Stribeck, traction)."),
+              "Run the thesis friction model (contact, Stribeck, traction)."),
     "invert": ("trispec.cli.invert:invert",
-               "Invert the friction model for the layer behind a traction curve TSV."),
+               "Invert the friction model for the layer behind a curve TSV."),
+    "spectra": ("trispec.cli.spectra:spectra",
+                "Spectral-camera friction: train a model, predict along the track."),
 }
 
 

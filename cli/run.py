@@ -32,19 +32,30 @@ import click
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Send the per-run stage to this dask.distributed scheduler "
                    "(e.g. tcp://host:8786); workers must see CAMPAIGN at the same path.")
-@click.option("--clips-lossless", is_flag=True,
-              help="Cut clips by copying the JPEG packets (no overlay, no re-encoding).")
+@click.option("--clips", "clips_mode", type=click.Choice(["copy", "overlay"]), default="copy",
+              show_default=True,
+              help="copy: the recorded JPEG frames as they are (clips the size of the raw "
+                   "video) with the curve id, class and live slip/COF in a .srt subtitle "
+                   "beside each clip; overlay: the same text burned into the frames "
+                   "(re-encoded at the source's JPEG quality, larger files).")
+@click.option("--clips-lossless", is_flag=True, hidden=True,
+              help="Same as --clips copy (kept for old scripts).")
 @click.option("--skip", default="", show_default=False,
               help="Comma list of outputs to leave out: clips, pictures, mcap, report, "
                    "rheology.")
 @click.option("-q", "--quiet", is_flag=True, help="Print only errors and the summary.")
-def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips_lossless,
-        skip, quiet):
+@click.option("--progress", "show_progress", is_flag=True,
+              help="Show the progress bars also when stderr is not a terminal (logs); "
+                   "by default they are shown on a terminal only.")
+def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips_mode,
+        clips_lossless, skip, quiet, show_progress):
     """Process the raw campaign CAMPAIGN into OUT (classifier.csv, curves, KML/KMZ, ...).
 
     Incremental: runs whose inputs, calibration, configuration and software version are
     unchanged since the last run into OUT are not processed again (OUT/manifest.json);
-    an interrupted invocation is finished by the next one.
+    an interrupted invocation is finished by the next one.  Progress: a bar per stage
+    with the overall ETA (runs done of runs selected) on a terminal, nothing on a
+    non-terminal unless --progress.
     """
     from ..ingest.calibration import CalibrationError
     from ..process import process_campaign
@@ -63,9 +74,24 @@ def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips
 
     from ..reports.progress import ProgressBar
 
-    bar = ProgressBar(quiet=quiet)
+    bar = ProgressBar(quiet=quiet, always=show_progress)
+    try:  # the runs selected, for the overall ETA (the campaign outputs count as one)
+        from ..ingest.campaign import discover_campaign
+
+        n_runs = len(discover_campaign(campaign, tuple(nights)).runs)
+    except Exception:  # noqa: BLE001 - process_campaign reports the real problem
+        n_runs = 0
+    counted = [0]
+    if n_runs:
+        bar.overall("runs", 0, n_runs + 1)
+        bar("reading and syncing runs", 0, n_runs)
 
     def progress(res):
+        counted[0] += 1
+        if n_runs:
+            bar.overall("runs", min(counted[0], n_runs), n_runs + 1)
+            bar("reading and syncing runs", min(counted[0], n_runs), n_runs)
+        bar.clear()
         n_valid = sum(is_true(r.get("valid")) for r in res.rows)
         state = "stored" if res.cached else "ok    "
         if res.status != "ok":
@@ -80,7 +106,8 @@ def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips
         result = process_campaign(campaign, out_dir, cfg, nights=nights, workers=workers,
                                   progress=progress, skip=skip_set, force=force,
                                   scheduler=scheduler, stage_progress=bar,
-                                  clip_mode="lossless" if clips_lossless else "overlay")
+                                  clip_mode="lossless" if clips_lossless or
+                                  clips_mode == "copy" else "overlay")
     except (CalibrationError, FileNotFoundError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(2)

@@ -1,4 +1,10 @@
-"""``trispec-process simulate OUT``: a simulated raw campaign and its ground truth."""
+"""``trispec-process simulate OUT``: a simulated raw campaign and its ground truth.
+
+Progress: the simulator has no hook, so the command watches ``OUT/campaign`` fill up
+(a run counts as done when the next one is begun, the last when the simulator
+returns) and shows a bar with the ETA on a terminal (``--progress``: also when stderr
+is not a terminal; ``-q``: never).
+"""
 
 from __future__ import annotations
 
@@ -31,9 +37,16 @@ import click
               help="Recorder: true adcs.log rate [Hz] (999.5-1000.5; stamps exact).")
 @click.option("--gps-rate-hz", type=float, default=10.0, show_default=True,
               help="Recorder: wissel.gpslog rate [Hz].")
+@click.option("-q", "--quiet", is_flag=True, help="Print only the result.")
+@click.option("--progress", "show_progress", is_flag=True,
+              help="Show progress also when stderr is not a terminal.")
 def simulate(out, seed, nights, runs_per_night, duration_s, realities, video, step_s,
-             slip_max_pct, train_speed_kmh, normal_force_n, adcs_rate_hz, gps_rate_hz):
+             slip_max_pct, train_speed_kmh, normal_force_n, adcs_rate_hz, gps_rate_hz,
+             quiet, show_progress):
     """Write a simulated raw campaign to OUT/campaign and its ground truth to OUT/truth."""
+    import threading
+
+    from ..reports.progress import ProgressBar
     from ..simulator import SimConfig, SimConfigError, simulate_campaign
 
     try:
@@ -44,5 +57,31 @@ def simulate(out, seed, nights, runs_per_night, duration_s, realities, video, st
             adcs_rate_hz=adcs_rate_hz, gps_rate_hz=gps_rate_hz)
     except SimConfigError as exc:
         raise click.UsageError(str(exc)) from None
-    res = simulate_campaign(out, cfg)
+    total = nights * runs_per_night
+    bar = ProgressBar(quiet=quiet, always=show_progress)
+    stop = threading.Event()
+
+    def watch():
+        camp = out / "campaign"
+        while not stop.wait(0.5):
+            begun = sum(1 for d in camp.glob("*/*") if d.is_dir()) if camp.is_dir() else 0
+            done = min(max(begun - 1, 0), total)
+            bar.overall("runs", done, total)
+            bar("simulate", done, total)
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    if bar.active:
+        bar.overall("runs", 0, total)
+        bar("simulate", 0, total)
+        watcher.start()
+    try:
+        res = simulate_campaign(out, cfg)
+    finally:
+        stop.set()
+        if watcher.is_alive():
+            watcher.join()
+    if bar.active:
+        bar.overall("runs", total, total)
+        bar("simulate", total, total)
+    bar.close()
     click.echo(f"campaign: {res.campaign_dir}\ntruth:    {res.truth_dir}")

@@ -10,8 +10,14 @@ Two modes:
 
 ``overlay`` (default)
     each frame is decoded once, the frame number and its UTC stamp are drawn into a
-    dark band at the bottom (the top rows of the picture are left as they are), and
-    it is encoded again as JPEG (quality :data:`JPEG_QUALITY`).
+    dark band at the bottom and, above it, the curve (id, class or "rejected") with
+    the live slip [%], COF and train speed at the frame's time (interpolated from the
+    run's synchronised signals when given); the top rows of the picture are left as
+    they are.  It is encoded again as JPEG at the quality of the source
+    (:func:`matching_quality`: the quality at which re-encoding four frames spread
+    over the run's log gives their recorded size), so clips take about the room of the raw video
+    instead of 3.4 times it (quality 90 from quality-30 sources, issue 17); sources
+    that are not MJPG use :data:`JPEG_QUALITY`.
 ``lossless``
     the JPEG packets of the range are copied byte for byte (every MJPG frame is a key
     frame); only a JPEG comment segment (``COM``, ignored by decoders) with
@@ -31,6 +37,12 @@ JPEG packets are read straight from the RIFF structure of the MJPG segments (AVI
 and OpenDML ``AVIX`` parts); a segment that is not MJPG (the 16-bit spectral cameras
 2 and 3, FFV1) is read with OpenCV instead, sequentially, and scaled to 8 bit.
 
+Beside each clip, ``<seq>.srt`` (SubRip, one cue per frame: curve id, class, live
+slip/COF/speed, frame number and UTC), in both modes: with ``lossless`` (the packet
+copy, exactly the size of the raw frames) a player shows the overlay as subtitles.
+An MP4 (H.264) option is not offered: OpenCV's FFmpeg here has no software H.264
+encoder (only ``h264_v4l2m2m``, which needs hardware) and PyAV is not a dependency.
+
 Clips are written as MJPG in a plain RIFF AVI 1.0 container by :class:`MjpgAviWriter`
 (OpenCV's FFmpeg writer silently writes 640 x 510 for 640 x 511 input; this writer
 keeps the camera's size), atomically, and are byte-identical for the same input.
@@ -49,7 +61,7 @@ import numpy as np
 
 from ..ingest.readers import LogError, read_log
 from ..ingest.video import CameraVideo, index_camera
-from ..atomic import atomic_path
+from ..atomic import atomic_path, atomic_write_text
 
 __all__ = [
     "ClipSpec",
@@ -61,10 +73,14 @@ __all__ = [
     "write_run_clips",
 ]
 
-#: JPEG quality of re-encoded (overlay) frames.
+#: JPEG quality of re-encoded (overlay) frames when the source quality is unknown.
 JPEG_QUALITY = 90
+#: Range of the matched JPEG quality (:func:`matching_quality`).
+QUALITY_RANGE = (20, 95)
 #: Height [px] of the overlay band at the bottom of each frame.
 OVERLAY_BAND = 28
+#: Height [px] of the curve band above it (curve id, class, live slip/COF/speed).
+INFO_BAND = 20
 MODES = ("overlay", "lossless")
 _BATCH = 32  # frames read, then transformed in parallel, per step
 
@@ -278,9 +294,17 @@ def utc_text(utc_ns: int) -> str:
     return s.replace("T", " ") + " UTC"
 
 
-def draw_overlay(img: np.ndarray, frame_number: int, utc_ns: int, camera: int = 1) -> np.ndarray:
-    """Draw ``cam <c>  frame <n>  <UTC>`` into a dark band at the bottom (in place)."""
+def draw_overlay(img: np.ndarray, frame_number: int, utc_ns: int, camera: int = 1,
+                 info: str = "") -> np.ndarray:
+    """Draw ``cam <c>  frame <n>  <UTC>`` into a dark band at the bottom (in place) and
+    ``info`` (the curve and live values) into a band above it.
+    """
     h = img.shape[0]
+    if info:
+        top = img[h - OVERLAY_BAND - INFO_BAND:h - OVERLAY_BAND]
+        top //= 4
+        cv2.putText(img, info, (8, h - OVERLAY_BAND - 5), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                    (255, 255, 255), 1, cv2.LINE_AA)
     band = img[h - OVERLAY_BAND:]
     band //= 4  # darken, keep the scene faintly visible
     cv2.putText(img, f"cam {camera}  frame {int(frame_number)}  {utc_text(utc_ns)}",
@@ -297,6 +321,34 @@ def placeholder_frame(width: int, height: int, frame_number: int, utc_ns: int, r
     cv2.putText(img, f"({reason})", (20, height // 2 + 22), cv2.FONT_HERSHEY_SIMPLEX, 0.6,
                 (255, 255, 255), 1, cv2.LINE_AA)
     return draw_overlay(img, frame_number, utc_ns, camera)
+
+
+def matching_quality(packets, lo: int = QUALITY_RANGE[0], hi: int = QUALITY_RANGE[1]):
+    """The JPEG quality that re-encodes ``packets`` (recorded JPEGs) at their size.
+
+    Decodes the packets and bisects the OpenCV quality whose encoded total size does
+    not exceed the recorded one: a data-driven match of the recorder's setting
+    (quality 30 for the TriSpec cameras, thesis 5.2) without parsing quantisation
+    tables.  Returns None when no packet decodes.
+    """
+    imgs = [cv2.imdecode(np.frombuffer(p, np.uint8), cv2.IMREAD_COLOR) for p in packets]
+    pairs = [(im, len(p)) for im, p in zip(imgs, packets, strict=True) if im is not None]
+    if not pairs:
+        return None
+    target = sum(n for _, n in pairs)
+
+    def size(q):
+        return sum(len(cv2.imencode(".jpg", im, [cv2.IMWRITE_JPEG_QUALITY, q,
+                                                 cv2.IMWRITE_JPEG_OPTIMIZE, 1])[1])
+                   for im, _ in pairs)
+
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if size(mid) <= target:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
 
 
 def jpeg_with_comment(jpeg: bytes, comment: str) -> bytes:
@@ -392,7 +444,8 @@ class _Segments:
 
 def write_run_clips(out_dir, run_path, rows, *, night: str, run: str, camera: int = 1,
                     mode: str = "overlay", fps: float = 25.0, progress=None,
-                    threads: int | None = None) -> list[Path]:
+                    threads: int | None = None, signals=None,
+                    quality: int | None = None) -> list[Path]:
     """Write the clips of one run; returns the files written.
 
     Parameters
@@ -415,6 +468,12 @@ def write_run_clips(out_dir, run_path, rows, *, night: str, run: str, camera: in
         Threads for decoding, drawing and encoding in ``overlay`` mode (OpenCV
         releases the GIL); default ``min(2, cpu count)``.  The files do not depend
         on it.
+    signals : dict, optional
+        The run's synchronised signals (``RunResult.signals``: ``utc_ns``,
+        ``slip_pct``, ``cof``, ``v_train_ms``) for the live values of the overlay.
+    quality : int, optional
+        JPEG quality of the overlay frames (default: :func:`matching_quality` of the
+        run's first packets, else :data:`JPEG_QUALITY`).
 
     Returns
     -------
@@ -451,7 +510,22 @@ def write_run_clips(out_dir, run_path, rows, *, night: str, run: str, camera: in
     open_clips: dict[int, tuple[ClipSpec, MjpgAviWriter]] = {}
     paths = []
     next_start = 0
-    params = [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY]
+    if quality is None:  # also in lossless mode, for the placeholder frames
+        sample = []
+        # four frames spread over the whole log: the same quality for every clip
+        # subset of the run
+        for p in np.unique(np.linspace(0, len(numbers) - 1, 4).astype(int)):
+            kind, payload = _fetch(segments, video, int(seg_of[p]), int(within[p]),
+                                   "overlay")
+            if kind == "packet":
+                sample.append(payload)
+        quality = matching_quality(sample) if sample else None
+    # optimised Huffman tables: about half the size of OpenCV's default tables
+    params = [cv2.IMWRITE_JPEG_QUALITY, int(quality or JPEG_QUALITY),
+              cv2.IMWRITE_JPEG_OPTIMIZE, 1]
+    texts, owner = _overlay_info(rows, specs, positions, utc, signals)
+    info = {p: texts.get((q, p), "") for p, q in owner.items()} if mode == "overlay" else {}
+    cues: dict[int, list] = {}
     n_threads = max(1, int(threads if threads is not None else min(2, os.cpu_count() or 1)))
     pool = ThreadPoolExecutor(n_threads) if n_threads > 1 and mode == "overlay" else None
 
@@ -466,7 +540,7 @@ def write_run_clips(out_dir, run_path, rows, *, night: str, run: str, camera: in
             # reading stays in this thread (in order: one pass over the segments);
             # decoding, drawing and encoding release the GIL and go to the threads
             items = [(_fetch(segments, video, int(seg_of[p]), int(within[p]), mode),
-                      int(numbers[p]), int(utc[p])) for p in batch]
+                      int(numbers[p]), int(utc[p]), info.get(int(p), "")) for p in batch]
             jpegs = list(pool.map(finish, items)) if pool else [finish(x) for x in items]
             for p, jpeg in zip(batch, jpegs, strict=True):
                 while next_start < len(starts) and starts[next_start].first <= p:
@@ -479,9 +553,13 @@ def write_run_clips(out_dir, run_path, rows, *, night: str, run: str, camera: in
                     s, w = open_clips[seq]
                     if s.first <= p <= s.last:
                         w.write(jpeg)
+                        cues.setdefault(seq, []).append(
+                            (int(numbers[p]), int(utc[p]), texts.get((seq, int(p)), "")))
                     if p >= s.last:
                         w.__exit__(None, None, None)
                         paths.append(w.path)
+                        atomic_write_text(w.path.with_suffix(".srt"),
+                                          srt_text(cues.pop(seq, []), fps))
                         del open_clips[seq]
                 done += 1
                 hook(stage, done, len(positions))
@@ -520,7 +598,71 @@ def _fetch(segments, video, seg, k, mode):
         return "missing", f"{name}: frame {k} unreadable"
 
 
-def _finish(item, number, utc_ns, *, camera, mode, width, height, params) -> bytes:
+def _overlay_info(rows, specs, positions, utc, signals) -> tuple[dict, dict]:
+    """The curve line of each frame of each clip.
+
+    Returns ``texts`` ((seq, position) -> text) and ``owner`` (position -> seq of the
+    curve the burned-in overlay shows: at a frame shared by two clips, their boundary,
+    the curve that starts there).  The live values are the signals interpolated at
+    the frame's UTC time.
+    """
+    from ..pipeline.stats import is_true
+
+    by_seq = {int(r["seq"]): r for r in rows if r.get("seq") is not None}
+    owner = {}
+    for s in sorted(specs, key=lambda s: s.first):
+        for p in range(s.first, s.last + 1):
+            owner[p] = s.seq
+    live = {}
+    if signals and len(signals.get("utc_ns", ())) >= 2:
+        t = np.asarray(signals["utc_ns"], dtype=np.int64)
+        tp = np.asarray([utc[p] for p in positions], dtype=np.int64)
+        x = (tp - t[0]).astype(float)
+        tt = (t - t[0]).astype(float)
+        for key in ("slip_pct", "cof", "v_train_ms"):
+            if key in signals:
+                live[key] = dict(zip((int(p) for p in positions),
+                                     np.interp(x, tt, np.asarray(signals[key], float)),
+                                     strict=True))
+    texts = {}
+    for spec in specs:
+        row = by_seq.get(spec.seq)
+        if row is None:
+            continue
+        cls = (row.get("friction_class") or "-") if is_true(row.get("valid")) else \
+            f"rejected: {str(row.get('reject_reason') or '?').replace(';', ', ')}"
+        head = f"{row.get('curve_id', '')}  {cls}"
+        for p in range(spec.first, spec.last + 1):
+            text = head
+            if live:
+                s_, f_, v_ = (live.get(k, {}).get(p, np.nan) for k in ("slip_pct", "cof",
+                                                                       "v_train_ms"))
+                text += f"  S {s_:+5.1f} %  f {f_:+.3f}  {3.6 * v_:5.1f} km/h"
+            texts[(spec.seq, p)] = text
+    return texts, owner
+
+
+def _srt_time(seconds: float) -> str:
+    ms = int(round(seconds * 1000))
+    h, rem = divmod(ms, 3_600_000)
+    m, rem = divmod(rem, 60_000)
+    sec, ms = divmod(rem, 1000)
+    return f"{h:02d}:{m:02d}:{sec:02d},{ms:03d}"
+
+
+def srt_text(entries, fps: float) -> str:
+    """A SubRip sidecar: one cue per frame (``(frame number, utc_ns, curve text)``),
+    shown for one frame period; players (VLC, mpv) load ``<clip>.srt`` beside
+    ``<clip>.avi`` by themselves.
+    """
+    out = []
+    for k, (number, utc_ns, text) in enumerate(entries):
+        out.append(f"{k + 1}\n{_srt_time(k / fps)} --> {_srt_time((k + 1) / fps)}\n"
+                   f"{text}\nframe {number}  {utc_text(utc_ns)}\n")
+    return "\n".join(out)
+
+
+def _finish(item, number, utc_ns, info, *, camera, mode, width, height, params) -> bytes:
     """Turn a fetched frame into the clip's JPEG (decode, overlay, encode)."""
     kind, payload = item
     stamp = f"frame {number} {utc_text(utc_ns)}"
@@ -539,7 +681,7 @@ def _finish(item, number, utc_ns, *, camera, mode, width, height, params) -> byt
     else:
         if img.shape[1::-1] != (width, height):
             img = cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
-        draw_overlay(img, number, utc_ns, camera)
+        draw_overlay(img, number, utc_ns, camera, info)
     ok, buf = cv2.imencode(".jpg", img, params)
     if not ok:
         raise ClipError("cv2.imencode failed to encode a clip frame")

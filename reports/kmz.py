@@ -1,30 +1,58 @@
-"""``OUT/campaign.kmz``: the campaign for Google Earth (thesis 5.4.6.4, Fig. 5.22).
+"""``OUT/campaign.kmz`` and ``OUT/campaign.kml``: the campaign for Google Earth and GIS
+tools (thesis 5.4.6.4, Fig. 5.22).
 
-Layout of the KMZ (a zip file; ``doc.kml`` first, as Google Earth expects)::
+Both files hold the same document, built here by :func:`build_kml_document`; only the
+links differ (Google's KMZ rules: a relative link inside a KMZ resolves inside the
+archive, so a file next to the KMZ is reached with ``../``):
 
-    doc.kml
-    files/<night>/<run>/<seq>.jpg      the curve pictures, packed (JPEG, 640 px wide)
+=================  ===============================  =================================
+link               in ``campaign.kmz``              in ``campaign.kml``
+=================  ===============================  =================================
+curve picture      ``files/<night>/<run>/<seq>.jpg``  ``<night>/<run>/curves/<seq>.png``
+                   (packed, JPEG 640 px wide)
+clip, curve TSV    ``../<night>/<run>/clips/...``   ``<night>/<run>/clips/...``
+icon, legend       ``files/circle.png``,            ``campaign.kmz/files/...`` (Google
+                   ``files/legend.png`` (packed)    Earth reads files inside a KMZ)
+=================  ===============================  =================================
 
-``doc.kml`` (OGC KML 2.2) holds a Folder per night, in it a Folder per run, in it:
+A link is written only when its file exists (``picture_path``, ``tsv_path``,
+``clip_path`` of :func:`trispec.reports.classifier.with_output_paths`): with ``--skip
+clips`` or for a run without video no balloon names a clip.  No link leaves the
+machine: icons and legend are packed in the KMZ (works offline).
 
-* a Folder per friction class (``high``, ``medium``, ``low``) with one Placemark per
-  valid, located curve at its start position: icon coloured by class, ``TimeStamp``
-  at ``start_utc`` (Google Earth's time slider), a balloon with the curve picture
-  and the key values, and the same values as ``ExtendedData`` (GIS tools read them
-  as attribute fields);
-* ``track``: the measured track from the accepted GPS fixes (one a second), a thin
-  grey line for the whole run and, over it, one thick line per valid curve coloured
-  by its class (red low, orange medium, green high: friction along the track);
-* ``invalid curves`` (hidden): a grey Placemark per located invalid curve with the
-  reject reasons in its name's balloon.
+Layout of ``doc.kml`` (OGC KML 2.2, validated against the schema in the tests)::
+
+    Document            name, Snippet, description (legend: classes and COF limits),
+                        LookAt over all curves, styles
+      ScreenOverlay     the legend picture, bottom left
+      Folder <night>    LookAt
+        Folder <run>    description (track, direction, counts), LookAt
+          Document "<class> - <night>/<run>"    a Placemark per valid, located curve
+                                                 (and the typed Schema "curve")
+          Folder "track - <night>/<run>"        the GPS track, one coloured line per curve
+          Document "rejected - <night>/<run>"   (hidden) a grey Placemark per located
+                                                 invalid curve, its reasons in words
+      Folder <extra layer>                      :class:`KmlLayer` of other engineers
+
+Folder names are unique (a GIS tool makes a layer of each: ``high - 2008-10-14_x/231507``,
+not ``high (#2)``).  Placemark labels are the short cycle number (``12``), shown on
+hover only (a StyleMap with a hidden normal label), so labels along a line do not
+overlap; the curve id is the balloon title's first row and a typed field.  Every
+Placemark has a Snippet (class, COF, speed or the reason), a TimeStamp (Google Earth's
+time slider) and ``ExtendedData/SchemaData`` against the Schema ``curve`` (one per
+class container, see :func:`_curve_container`) whose
+``SimpleField`` types (``double``, ``int``, ``bool``, ``string``) make GDAL's LIBKML
+driver (QGIS) read numbers as numbers.
 
 Everything is built from the classifier table and the run signals; nothing is
-computed here.  The file is byte-identical for the same inputs (fixed element order,
-fixed zip time stamps).
+computed here.  The files are byte-identical for the same inputs (fixed element order,
+fixed zip time stamps, ids from a hash of the curve id).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import html
 import math
 import zipfile
@@ -36,53 +64,113 @@ import cv2
 import numpy as np
 import pandas as pd
 
+from .style import CLASS_COLOURS as RGB_COLOURS
 from .style import KML_CLASS_COLOURS as CLASS_COLOURS
-from ..atomic import atomic_path
-from ..pipeline.stats import valid_mask
+from ..atomic import atomic_path, atomic_write_bytes
+from ..pipeline.reasons import REASONS
+from ..pipeline.stats import HIGH_LIMIT, LOW_LIMIT, valid_mask
 
-__all__ = ["CLASS_COLOURS", "build_kml_document", "picture_member", "write_kmz"]
+__all__ = ["CLASS_COLOURS", "KmlLayer", "KmlLine", "KmlPoint", "build_kml_document",
+           "picture_member", "write_kml_file", "write_kmz"]
 
 KML_NS = "http://www.opengis.net/kml/2.2"
 #: KML colours (aabbggrr) per friction class; grey for invalid curves.
 INVALID_COLOUR = "ff909090"
 CLASS_ORDER = ("high", "medium", "low")
-_ICON = "http://maps.google.com/mapfiles/kml/shapes/placemark_circle.png"
+ICON_MEMBER = "files/circle.png"
+LEGEND_MEMBER = "files/legend.png"
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 #: Width [px] of the pictures packed into the KMZ.
 PICTURE_WIDTH = 640
 
-# (column, label, format) of the balloon and ExtendedData
+# (column, label, format, KML type) of the balloon and the typed fields
 _KEY_VALUES = (
-    ("start_utc", "start (UTC)", None),
-    ("friction_class", "class", None),
-    ("cof_half_slip", "COF at half max slip", "{:.3f}"),
-    ("slip_max_pct", "max slip [%]", "{:.2f}"),
-    ("train_speed_kmh", "train speed [km/h]", "{:.1f}"),
-    ("distance_m", "distance [m]", "{:.1f}"),
-    ("duration_s", "duration [s]", "{:.2f}"),
-    ("lat", "latitude [deg]", "{:.7f}"),
-    ("lon", "longitude [deg]", "{:.7f}"),
-    ("frame1_start", "camera 1 start frame", "{:.0f}"),
-    ("frame1_stop", "camera 1 stop frame", "{:.0f}"),
-    ("frame2_start", "camera 2 start frame", "{:.0f}"),
-    ("frame2_stop", "camera 2 stop frame", "{:.0f}"),
-    ("frame3_start", "camera 3 start frame", "{:.0f}"),
-    ("frame3_stop", "camera 3 stop frame", "{:.0f}"),
-    ("cof_max", "f max", "{:.3f}"),
-    ("slip_at_cof_max", "slip at f max [%]", "{:.2f}"),
-    ("cof_09max", "0.9 f max", "{:.3f}"),
-    ("slip_at_cof_09max", "slip at 0.9 f max [%]", "{:.2f}"),
-    ("cof_15", "f at 15 % slip", "{:.3f}"),
-    ("initial_slope", "initial slope [1/%]", "{:.3f}"),
-    ("fit_a", "Eq. 5.2 a", "{:.4f}"),
-    ("fit_b", "Eq. 5.2 b", "{:.4f}"),
-    ("fit_c", "Eq. 5.2 c", "{:.4f}"),
-    ("reject_reason", "reject reason", None),
+    ("curve_id", "curve", None, "string"),
+    ("start_utc", "start (UTC)", None, "string"),
+    ("friction_class", "class", None, "string"),
+    ("measured_class", "class of its COF", None, "string"),
+    ("cof_half_slip", "COF at half max slip [-]", "{:.3f}", "double"),
+    ("slip_max_pct", "max slip [%]", "{:.2f}", "double"),
+    ("train_speed_kmh", "train speed [km/h]", "{:.1f}", "double"),
+    ("normal_force_n", "normal force [N]", "{:.0f}", "double"),
+    ("track", "track", None, "string"),
+    ("direction", "direction", None, "string"),
+    ("position_source", "position source", None, "string"),
+    ("distance_m", "distance [m]", "{:.1f}", "double"),
+    ("duration_s", "duration [s]", "{:.2f}", "double"),
+    ("lat", "latitude [deg]", "{:.7f}", "double"),
+    ("lon", "longitude [deg]", "{:.7f}", "double"),
+    ("frame1_start", "camera 1 start frame", "{:.0f}", "int"),
+    ("frame1_stop", "camera 1 stop frame", "{:.0f}", "int"),
+    ("frame2_start", "camera 2 start frame", "{:.0f}", "int"),
+    ("frame2_stop", "camera 2 stop frame", "{:.0f}", "int"),
+    ("frame3_start", "camera 3 start frame", "{:.0f}", "int"),
+    ("frame3_stop", "camera 3 stop frame", "{:.0f}", "int"),
+    ("cof_max", "f max [-]", "{:.3f}", "double"),
+    ("slip_at_cof_max", "slip at f max [%]", "{:.2f}", "double"),
+    ("cof_09max", "0.9 f max [-]", "{:.3f}", "double"),
+    ("slip_at_cof_09max", "slip at 0.9 f max [%]", "{:.2f}", "double"),
+    ("cof_15", "f at 15 % slip [-]", "{:.3f}", "double"),
+    ("initial_slope", "initial slope [1/%]", "{:.3f}", "double"),
+    ("fit_a", "Eq. 5.2 a", "{:.4f}", "double"),
+    ("fit_b", "Eq. 5.2 b", "{:.4f}", "double"),
+    ("fit_c", "Eq. 5.2 c", "{:.4f}", "double"),
+    ("reject_reason", "reject reason", None, "string"),
 )
+#: Fields of the Schema ``curve`` beyond the balloon values.
+_EXTRA_FIELDS = (("night", "string"), ("run", "string"), ("seq", "int"), ("valid", "bool"),
+                 ("picture_path", "string"), ("tsv_path", "string"), ("clip_path", "string"))
 
 
+# ------------------------------------------------------------------ extension layers
+@dataclasses.dataclass(frozen=True)
+class KmlPoint:
+    """A placemark of an extra layer: position [deg], texts, optional time and data."""
+
+    name: str
+    lon: float
+    lat: float
+    description: str = ""
+    snippet: str = ""
+    when: str | None = None
+    colour: str = "ff0000ff"  # aabbggrr
+    data: tuple = ()           # ((name, text), ...) as untyped ExtendedData
+
+
+@dataclasses.dataclass(frozen=True)
+class KmlLine:
+    """A line of an extra layer: ``lon``/``lat`` sequences [deg], colour aabbggrr."""
+
+    name: str
+    lon: tuple
+    lat: tuple
+    colour: str = "ff0000ff"
+    width: float = 4.0
+    description: str = ""
+    begin: str | None = None
+    end: str | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class KmlLayer:
+    """An extra top-level folder of the KMZ/KML (``write_kmz(..., extra_layers=...)``).
+
+    Plain data, so other stages (spectra, predictions) add map layers without touching
+    this module: ``KmlLayer("spectra", points=(KmlPoint(...),), lines=(KmlLine(...),))``.
+    Texts are escaped; ``description`` is taken as HTML (build it with
+    :func:`html.escape` for data texts).
+    """
+
+    name: str
+    points: tuple = ()
+    lines: tuple = ()
+    description: str = ""
+    visible: bool = True
+
+
+# ------------------------------------------------------------------ helpers
 def _val(v, fmt) -> str:
-    if v is None:
+    if v is None or v is pd.NA:
         return ""
     if isinstance(v, float) and math.isnan(v):
         return ""
@@ -94,11 +182,36 @@ def _val(v, fmt) -> str:
         return str(v)
 
 
+def _typed(v, kind) -> str:
+    """A value as its KML ``SimpleField`` type writes it ("" when missing)."""
+    if v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if kind == "double":
+        try:
+            f = float(v)
+        except (TypeError, ValueError):
+            return ""
+        return "" if not math.isfinite(f) else format(f, ".10g")
+    if kind == "int":
+        try:
+            return str(int(round(float(v))))
+        except (TypeError, ValueError):
+            return ""
+    if kind == "bool":
+        return "1" if str(v).strip().lower() in ("true", "1", "yes") else "0"
+    return str(v)
+
+
 def _sub(parent, tag, text=None, **attrib):
     el = ET.SubElement(parent, f"{{{KML_NS}}}{tag}", attrib)
     if text is not None:
         el.text = text
     return el
+
+
+def _id(prefix: str, key: str) -> str:
+    """An XML id (NCName) for any curve id: a prefix and a hash."""
+    return f"{prefix}{hashlib.sha1(key.encode('utf-8', 'surrogatepass')).hexdigest()[:16]}"
 
 
 def one_per_second(utc_ns: np.ndarray) -> np.ndarray:
@@ -119,19 +232,6 @@ def picture_member(night: str, run: str, seq: int) -> str:
     return f"files/{night}/{run}/{int(seq):04d}.jpg"
 
 
-def _style(doc, sid, colour, icon_scale=0.9, line_width=None):
-    st = _sub(doc, "Style", id=sid)
-    ic = _sub(st, "IconStyle")
-    _sub(ic, "color", colour)
-    _sub(ic, "scale", f"{icon_scale}")
-    _sub(_sub(ic, "Icon"), "href", _ICON)
-    if line_width is not None:
-        ls = _sub(st, "LineStyle")
-        _sub(ls, "color", colour)
-        _sub(ls, "width", f"{line_width}")
-    return st
-
-
 def _coords(lon, lat) -> str:
     return " ".join(f"{x:.7f},{y:.7f},0" for x, y in zip(lon, lat, strict=True))
 
@@ -141,92 +241,332 @@ def _href(path: str) -> str:
     return html.escape(quote(path, safe="/."), quote=True)
 
 
-def _balloon(row, picture: str | None) -> str:
+def _lookat(parent, lon, lat):
+    """A LookAt over the points (straight down, range from their extent)."""
+    lon = np.asarray(lon, float)
+    lat = np.asarray(lat, float)
+    ok = np.isfinite(lon) & np.isfinite(lat)
+    if not ok.any():
+        return
+    lon, lat = lon[ok], lat[ok]
+    lo, la = 0.5 * (lon.min() + lon.max()), 0.5 * (lat.min() + lat.max())
+    ext = max((lat.max() - lat.min()) * 111_195.0,
+              (lon.max() - lon.min()) * 111_195.0 * math.cos(math.radians(la)))
+    la_el = _sub(parent, "LookAt")
+    _sub(la_el, "longitude", f"{lo:.7f}")
+    _sub(la_el, "latitude", f"{la:.7f}")
+    _sub(la_el, "altitude", "0")
+    _sub(la_el, "heading", "0")
+    _sub(la_el, "tilt", "0")
+    _sub(la_el, "range", f"{max(1.6 * ext, 800.0):.0f}")
+    _sub(la_el, "altitudeMode", "relativeToGround")
+
+
+def _styles(doc, icon_href):
+    """Per class a StyleMap (label shown on hover only) and the line styles."""
+    colours = [(c, CLASS_COLOURS[c], 0.9, 6) for c in CLASS_ORDER] + \
+        [("invalid", INVALID_COLOUR, 0.6, 2)]
+    for name, colour, scale, width in colours:
+        for kind, label in (("n", 0.0), ("h", 1.0)):
+            st = _sub(doc, "Style", id=f"curve_{name}_{kind}")
+            ic = _sub(st, "IconStyle")
+            _sub(ic, "color", colour)
+            _sub(ic, "scale", f"{scale if kind == 'n' else scale * 1.3:.2f}")
+            _sub(_sub(ic, "Icon"), "href", icon_href)
+            _sub(_sub(st, "LabelStyle"), "scale", f"{label:.1f}")
+            ls = _sub(st, "LineStyle")
+            _sub(ls, "color", colour)
+            _sub(ls, "width", f"{width}")
+        sm = _sub(doc, "StyleMap", id=f"curve_{name}")
+        for key, kind in (("normal", "n"), ("highlight", "h")):
+            pair = _sub(sm, "Pair")
+            _sub(pair, "key", key)
+            _sub(pair, "styleUrl", f"#curve_{name}_{kind}")
+    st = _sub(doc, "Style", id="track")
+    ls = _sub(st, "LineStyle")
+    _sub(ls, "color", "ff707070")
+    _sub(ls, "width", "2")
+
+
+def _schema(doc, sid):
+    sc = _sub(doc, "Schema", name="curve", id=sid)
+    for col, kind in [(c, k) for c, _, _, k in _KEY_VALUES] + list(_EXTRA_FIELDS):
+        _sub(sc, "SimpleField", name=col, type=kind)
+
+
+def _reasons_words(reason) -> str:
+    codes = [c for c in str(reason or "").split(";") if c]
+    return "; ".join(f"{c}: {REASONS.get(c, 'unknown reason')}" for c in codes)
+
+
+def _snippet(row) -> str:
+    if str(getattr(row, "reject_reason", "") or ""):
+        return f"rejected: {str(row.reject_reason).replace(';', ', ')}"
+    parts = [str(row.friction_class), f"f={_val(row.cof_half_slip, '{:.3f}')}"]
+    v = _val(getattr(row, "train_speed_kmh", None), "{:.0f}")
+    if v:
+        parts.append(f"{v} km/h")
+    return ", ".join(parts)
+
+
+def _balloon(row, links: dict) -> str:
     """The balloon HTML of a curve; every text from the data is escaped (a night or run
-    name is text, never markup), every link percent-encoded.
+    name is text, never markup), every link percent-encoded.  ``links``: label -> href
+    of the files that exist.
     """
     cells = []
-    for col, label, fmt in _KEY_VALUES:
+    for col, label, fmt, _ in _KEY_VALUES:
+        if col == "reject_reason":
+            continue
         text = _val(getattr(row, col, None), fmt)
         if text:
             cells.append(f"<tr><td>{label}</td><td><b>{html.escape(text)}</b></td></tr>")
-    img = f'<img src="{_href(picture)}" width="{PICTURE_WIDTH}"/><br/>' if picture else ""
-    clip = f"{row.night}/{row.run}/clips/{int(row.seq):04d}.avi"
-    return (f"{img}<table>{''.join(cells)}</table>"
-            f'<a href="{_href(clip)}">camera-1 clip</a> (next to the KMZ)')
+    head = ""
+    if str(getattr(row, "reject_reason", "") or ""):
+        head = ("<p><b>rejected</b>: " + html.escape(_reasons_words(row.reject_reason))
+                + "</p>")
+    pic = links.get("picture")
+    img = f'<img src="{_href(pic)}" width="{PICTURE_WIDTH}"/><br/>' if pic else ""
+    foot = " | ".join(f'<a href="{_href(h)}">{html.escape(k)}</a>'
+                      for k, h in links.items() if k != "picture")
+    return f"{head}{img}<table>{''.join(cells)}</table>{foot}"
 
 
-def _extended(pm, row):
+def _extended(pm, row, sid):
     ext = _sub(pm, "ExtendedData")
-    for col in ("curve_id",) + tuple(c for c, _, _ in _KEY_VALUES):
-        d = _sub(ext, "Data", name=col)
-        _sub(d, "value", _val(getattr(row, col, None), None if col in ("curve_id",) else
-                              dict((c, f) for c, _, f in _KEY_VALUES).get(col)))
+    sd = _sub(ext, "SchemaData", schemaUrl=f"#{sid}")
+    for col, kind in [(c, k) for c, _, _, k in _KEY_VALUES] + list(_EXTRA_FIELDS):
+        text = _typed(getattr(row, col, None), kind)
+        if text != "":
+            _sub(sd, "SimpleData", text, name=col)
 
 
-def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset()) -> bytes:
-    """Build the ``doc.kml`` of the KMZ (UTF-8 bytes).
+def legend_html(limits) -> str:
+    """The legend of the classes and their COF limits (thesis Table 5.3)."""
+    low, high = limits
+    rows = [("high", f"COF &gt; {high:g}"), ("medium", f"{low:g} &le; COF &le; {high:g}"),
+            ("low", f"COF &lt; {low:g}")]
+    items = "".join(f'<tr><td><font color="{RGB_COLOURS[c]}">&#9679;</font> {c}</td>'
+                    f"<td>{t}</td></tr>" for c, t in rows)
+    return ("<p>Friction class of each curve from its COF at half the maximum slip "
+            "(thesis Table 5.3).</p><table>" + items
+            + '<tr><td><font color="#909090">&#9679;</font> rejected</td>'
+              "<td>hidden folder, reasons in the balloon</td></tr></table>"
+            "<p>Thick coloured lines: the track covered by each curve.  Labels (cycle "
+            "numbers) show on hover.</p>")
+
+
+def icon_png() -> bytes:
+    """The placemark icon: a white disc with a dark rim on transparency (tinted by
+    ``IconStyle/color``).
+    """
+    n = 64
+    img = np.zeros((n, n, 4), np.uint8)
+    cv2.circle(img, (n // 2, n // 2), n // 2 - 3, (40, 40, 40, 255), -1, cv2.LINE_AA)
+    cv2.circle(img, (n // 2, n // 2), n // 2 - 8, (255, 255, 255, 255), -1, cv2.LINE_AA)
+    return cv2.imencode(".png", img)[1].tobytes()
+
+
+def legend_png(limits) -> bytes:
+    """The legend as a picture for the ScreenOverlay."""
+    low, high = limits
+    rows = [("high", f"COF > {high:g}", RGB_COLOURS["high"]),
+            ("medium", f"{low:g} - {high:g}", RGB_COLOURS["medium"]),
+            ("low", f"COF < {low:g}", RGB_COLOURS["low"]),
+            ("rejected", "hidden folder", "#909090")]
+    w, h = 250, 36 + 26 * len(rows)
+    img = np.full((h, w, 4), (255, 255, 255, 225), np.uint8)
+    cv2.putText(img, "COF at half max slip", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+                (0, 0, 0, 255), 1, cv2.LINE_AA)
+    for i, (name, text, rgb) in enumerate(rows):
+        y = 44 + 26 * i
+        bgr = tuple(int(rgb[k:k + 2], 16) for k in (5, 3, 1)) + (255,)
+        cv2.circle(img, (18, y - 5), 8, bgr, -1, cv2.LINE_AA)
+        cv2.putText(img, f"{name}", (34, y), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0, 255),
+                    1, cv2.LINE_AA)
+        cv2.putText(img, text, (110, y), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (60, 60, 60, 255),
+                    1, cv2.LINE_AA)
+    return cv2.imencode(".png", img)[1].tobytes()
+
+
+def _screen_overlay(doc, href):
+    so = _sub(doc, "ScreenOverlay")
+    _sub(so, "name", "legend")
+    _sub(_sub(so, "Icon"), "href", href)
+    _sub(so, "overlayXY", x="0", y="0", xunits="fraction", yunits="fraction")
+    _sub(so, "screenXY", x="10", y="30", xunits="pixels", yunits="pixels")
+    _sub(so, "size", x="0", y="0", xunits="pixels", yunits="pixels")
+
+
+def _extra_layer(doc, layer: KmlLayer):
+    f = _sub(doc, "Folder")
+    _sub(f, "name", str(layer.name))
+    if not layer.visible:
+        _sub(f, "visibility", "0")
+    if layer.description:
+        _sub(f, "description", layer.description)
+    for k, p in enumerate(layer.points):
+        sid = _id("xp", f"{layer.name}/{k}")
+        pm = _sub(f, "Placemark")
+        _sub(pm, "name", str(p.name))
+        if p.snippet:
+            _sub(pm, "Snippet", str(p.snippet), maxLines="1")
+        if p.description:
+            _sub(pm, "description", p.description)
+        if p.when:
+            _sub(_sub(pm, "TimeStamp"), "when", str(p.when))
+        st = _sub(pm, "Style", id=sid)
+        ic = _sub(st, "IconStyle")
+        _sub(ic, "color", p.colour)
+        if p.data:
+            ext = _sub(pm, "ExtendedData")
+            for name, text in p.data:
+                _sub(_sub(ext, "Data", name=str(name)), "value", str(text))
+        _sub(_sub(pm, "Point"), "coordinates", _coords([p.lon], [p.lat]))
+    for k, line in enumerate(layer.lines):
+        pm = _sub(f, "Placemark")
+        _sub(pm, "name", str(line.name))
+        if line.description:
+            _sub(pm, "description", line.description)
+        if line.begin or line.end:
+            span = _sub(pm, "TimeSpan")
+            if line.begin:
+                _sub(span, "begin", str(line.begin))
+            if line.end:
+                _sub(span, "end", str(line.end))
+        st = _sub(pm, "Style", id=_id("xl", f"{layer.name}/{k}"))
+        ls = _sub(st, "LineStyle")
+        _sub(ls, "color", line.colour)
+        _sub(ls, "width", f"{line.width:g}")
+        ls = _sub(pm, "LineString")
+        _sub(ls, "tessellate", "1")
+        _sub(ls, "coordinates", _coords(line.lon, line.lat))
+
+
+# ------------------------------------------------------------------ the document
+def _links(row, mode: str, packed: frozenset) -> dict:
+    """Label -> href of the files of a curve that exist (see the module table)."""
+    up = "../" if mode == "kmz" else ""
+    out = {}
+    pic = str(getattr(row, "picture_path", "") or "")
+    if mode == "kmz":
+        if row.curve_id in packed:
+            out["picture"] = picture_member(row.night, row.run, row.seq)
+    elif pic:
+        out["picture"] = pic
+    clip = str(getattr(row, "clip_path", "") or "")
+    if clip:
+        out["camera-1 clip"] = up + clip
+    if pic:
+        out["picture (full size)"] = up + pic
+    tsv = str(getattr(row, "tsv_path", "") or "")
+    if tsv:
+        out["curve samples (TSV)"] = up + tsv
+    return out
+
+
+def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset(), *,
+                       mode: str = "kmz", limits=(LOW_LIMIT, HIGH_LIMIT),
+                       extra_layers=(), kmz_name: str = "campaign.kmz") -> bytes:
+    """Build the KML document (UTF-8 bytes) of ``campaign.kmz`` or ``campaign.kml``.
 
     Parameters
     ----------
     classifier : pandas.DataFrame
-        The classifier table (contract B.1) with ``seq``.
+        The classifier table (contract B.1) with ``seq`` and, for links, the path
+        columns of :func:`trispec.reports.classifier.with_output_paths` (missing
+        columns: no links).
     tracks : dict, optional
         ``(night, run) -> {"utc_ns", "lat", "lon"}`` arrays of the accepted GPS fixes
         (``RunResult.signals["gps"]``).
     pictures : set of str
-        Curve ids whose picture is packed (:func:`picture_member`).
+        Curve ids whose picture is packed in the KMZ (:func:`picture_member`).
+    mode : {'kmz', 'kml'}
+        Which file the links are for (module table).
+    limits : (float, float)
+        COF limits low/high of the classes, for the legend.
+    extra_layers : sequence of KmlLayer
+        Extra top-level folders, after the nights.
+    kmz_name : str
+        The KMZ's file name, for the icon links of the KML.
     """
+    if mode not in ("kmz", "kml"):
+        raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', 'kml'.")
     tracks = tracks or {}
+    packed = frozenset(pictures)
+    files = "" if mode == "kmz" else f"{kmz_name}/"
     ET.register_namespace("", KML_NS)
     kml = ET.Element(f"{{{KML_NS}}}kml")
     doc = _sub(kml, "Document")
+    df = classifier.copy()
+    for col in ("seq", "friction_class", "reject_reason", "lat", "lon", "start_utc",
+                "stop_utc", "cof_half_slip"):
+        if col not in df.columns:
+            df[col] = np.nan
+    df["_valid"] = valid_mask(df)
+    df["_located"] = (pd.to_numeric(df["lat"], errors="coerce").notna()
+                      & pd.to_numeric(df["lon"], errors="coerce").notna())
+    df["night"] = df["night"].astype(str)
+    df["run"] = df["run"].astype(str)
+    n_ok = int((df["_valid"] & df["_located"]).sum())
     _sub(doc, "name", "TriSpec traction curves")
     _sub(doc, "open", "1")
-    for cls in CLASS_ORDER:
-        _style(doc, f"curve_{cls}", CLASS_COLOURS[cls], line_width=6)
-    _style(doc, "curve_invalid", INVALID_COLOUR, icon_scale=0.6, line_width=2)
-    df = classifier.copy()
-    df["_valid"] = valid_mask(df)
-    df["_located"] = df["lat"].notna() & df["lon"].notna()
-    runs = sorted({(str(n), str(r)) for n, r in zip(df["night"], df["run"], strict=True)}
+    _sub(doc, "Snippet", f"{n_ok} valid located curves of {len(df)} cycles, "
+         f"{df[['night', 'run']].drop_duplicates().shape[0]} runs", maxLines="1")
+    _sub(doc, "description", legend_html(limits))
+    loc = df[df["_located"]]
+    _lookat(doc, pd.to_numeric(loc["lon"]), pd.to_numeric(loc["lat"]))
+    _styles(doc, files + ICON_MEMBER)
+    _screen_overlay(doc, files + LEGEND_MEMBER)
+    runs = sorted({(n, r) for n, r in zip(df["night"], df["run"], strict=True)}
                   | {(str(n), str(r)) for n, r in tracks})
     nights = {}
     for night, run in runs:
         if night not in nights:
             nf = _sub(doc, "Folder")
             _sub(nf, "name", night)
+            nsub = loc[loc["night"] == night]
+            _lookat(nf, pd.to_numeric(nsub["lon"]), pd.to_numeric(nsub["lat"]))
             nights[night] = nf
         rf = _sub(nights[night], "Folder")
         _sub(rf, "name", run)
-        sub = df[(df["night"].astype(str) == night) & (df["run"].astype(str) == run)]
+        sub = df[(df["night"] == night) & (df["run"] == run)]
         sub = sub.sort_values("seq", kind="stable")
         ok = sub[sub["_valid"] & sub["_located"]]
+        bad = sub[~sub["_valid"] & sub["_located"]]
+        desc = [f"{len(sub)} cycles, {int(sub['_valid'].sum())} valid, "
+                f"{len(ok)} valid and located"]
+        for col in ("track", "direction"):
+            if col in sub and len(sub) and str(sub[col].iloc[0] or "") not in ("", "nan"):
+                desc.append(f"{col}: {sub[col].iloc[0]}")
+        _sub(rf, "Snippet", desc[0], maxLines="1")
+        _sub(rf, "description", "<br/>".join(html.escape(d) for d in desc))
+        trk = tracks.get((night, run))
+        rsub = sub[sub["_located"]]
+        lons = list(pd.to_numeric(rsub["lon"]))
+        lats = list(pd.to_numeric(rsub["lat"]))
+        if trk is not None:  # thinned as stored, so fresh and stored runs agree
+            keep = one_per_second(trk["utc_ns"])
+            lons += list(np.asarray(trk["lon"], float)[keep])
+            lats += list(np.asarray(trk["lat"], float)[keep])
+        _lookat(rf, lons, lats)
         for cls in CLASS_ORDER:
             members = ok[ok["friction_class"] == cls]
             if members.empty:
                 continue
-            cf = _sub(rf, "Folder")
-            _sub(cf, "name", cls)
+            name = f"{cls} - {night}/{run}"
+            cf, sid = _curve_container(rf, name)
             for row in members.itertuples(index=False):
-                pic = picture_member(night, run, row.seq) if row.curve_id in pictures else None
-                pm = _sub(cf, "Placemark", id=f"c_{night}_{run}_{int(row.seq):04d}")
-                _sub(pm, "name", row.curve_id)
-                _sub(pm, "description", _balloon(row, pic))
-                _sub(_sub(pm, "TimeStamp"), "when", str(row.start_utc))
-                _sub(pm, "styleUrl", f"#curve_{cls}")
-                _extended(pm, row)
-                _sub(_sub(pm, "Point"), "coordinates", _coords([row.lon], [row.lat]))
-        trk = tracks.get((night, run))
+                _placemark(cf, row, f"#curve_{cls}", _links(row, mode, packed), sid)
         if trk is not None and len(trk["lat"]) >= 2:
             tf = _sub(rf, "Folder")
-            _sub(tf, "name", "track")
+            _sub(tf, "name", f"track - {night}/{run}")
             t, lat, lon = (np.asarray(trk[k]) for k in ("utc_ns", "lat", "lon"))
             keep = one_per_second(t)
             t, lat, lon = t[keep], lat[keep], lon[keep]
             pm = _sub(tf, "Placemark")
             _sub(pm, "name", "measured track")
-            _sub(pm, "styleUrl", "#curve_invalid")
+            _sub(pm, "styleUrl", "#track")
             ls = _sub(pm, "LineString")
             _sub(ls, "tessellate", "1")
             _sub(ls, "coordinates", _coords(lon, lat))
@@ -238,7 +578,8 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                 if sel.stop - sel.start < 2:
                     continue
                 pm = _sub(tf, "Placemark")
-                _sub(pm, "name", f"{row.curve_id} ({row.friction_class})")
+                _sub(pm, "name", f"{int(row.seq)} ({row.friction_class})")
+                _sub(pm, "Snippet", str(row.curve_id), maxLines="1")
                 span = _sub(pm, "TimeSpan")  # KML 2.2 order: TimePrimitive before styleUrl
                 _sub(span, "begin", str(row.start_utc))
                 _sub(span, "end", str(row.stop_utc))
@@ -247,23 +588,46 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                 ls = _sub(pm, "LineString")
                 _sub(ls, "tessellate", "1")
                 _sub(ls, "coordinates", _coords(lon[sel], lat[sel]))
-        bad = sub[~sub["_valid"] & sub["_located"]]
         if not bad.empty:
-            bf = _sub(rf, "Folder")
-            _sub(bf, "name", "invalid curves")
-            _sub(bf, "visibility", "0")
+            bf, sid = _curve_container(rf, f"rejected - {night}/{run}", hidden=True)
             for row in bad.itertuples(index=False):
-                pm = _sub(bf, "Placemark", id=f"x_{night}_{run}_{int(row.seq):04d}")
-                _sub(pm, "name", row.curve_id)
-                _sub(pm, "visibility", "0")
-                _sub(pm, "description", f"invalid: {html.escape(str(row.reject_reason))}<br/>"
-                     + _balloon(row, None))
-                _sub(_sub(pm, "TimeStamp"), "when", str(row.start_utc))
-                _sub(pm, "styleUrl", "#curve_invalid")
-                _extended(pm, row)
-                _sub(_sub(pm, "Point"), "coordinates", _coords([row.lon], [row.lat]))
+                _placemark(bf, row, "#curve_invalid", _links(row, mode, packed), sid,
+                           hidden=True)
+    for layer in extra_layers:
+        _extra_layer(doc, layer)
     ET.indent(kml, space=" ")
     return ET.tostring(kml, encoding="utf-8", xml_declaration=True) + b"\n"
+
+
+def _curve_container(parent, name: str, hidden: bool = False):
+    """A container of curve placemarks with its own typed Schema.
+
+    A ``Document`` rather than a ``Folder``: GDAL's LIBKML driver takes the field
+    types of a layer from the Schema of the layer's own Document (in a KMZ it does not
+    resolve a ``#id`` Schema elsewhere in ``doc.kml``), so each class container
+    carries the Schema ``curve`` (KML 2.2 allows a Document inside a Folder).
+    """
+    sid = _id("s", name)
+    d = _sub(parent, "Document")
+    _sub(d, "name", name)
+    if hidden:
+        _sub(d, "visibility", "0")
+    _schema(d, sid)
+    return d, sid
+
+
+def _placemark(folder, row, style: str, links: dict, sid: str, hidden: bool = False):
+    pm = _sub(folder, "Placemark", id=_id("c", str(row.curve_id)))
+    _sub(pm, "name", str(int(row.seq)) if pd.notna(row.seq) else str(row.curve_id))
+    if hidden:
+        _sub(pm, "visibility", "0")
+    _sub(pm, "Snippet", _snippet(row), maxLines="1")
+    _sub(pm, "description", _balloon(row, links))
+    if str(row.start_utc) not in ("", "nan", "None"):
+        _sub(_sub(pm, "TimeStamp"), "when", str(row.start_utc))
+    _sub(pm, "styleUrl", style)
+    _extended(pm, row, sid)
+    _sub(_sub(pm, "Point"), "coordinates", _coords([float(row.lon)], [float(row.lat)]))
 
 
 def _jpeg(png_path: Path) -> bytes | None:
@@ -278,7 +642,18 @@ def _jpeg(png_path: Path) -> bytes | None:
     return buf.tobytes() if ok else None
 
 
-def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None) -> Path:
+def _with_paths(classifier, out_dir):
+    from .classifier import with_output_paths
+
+    if out_dir is None:
+        return classifier
+    if all(c in classifier.columns for c in ("picture_path", "tsv_path", "clip_path")):
+        return classifier
+    return with_output_paths(classifier, out_dir)
+
+
+def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None, *,
+              out_dir=None, limits=(LOW_LIMIT, HIGH_LIMIT), extra_layers=()) -> Path:
     """Write ``campaign.kmz`` atomically.
 
     Parameters
@@ -286,33 +661,56 @@ def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None) -> 
     path : path-like
         The KMZ file.
     classifier : pandas.DataFrame
-        The campaign's classifier table.
+        The campaign's classifier table (with the path columns, or they are found
+        under ``out_dir``).
     tracks : dict, optional
         See :func:`build_kml_document`.
     picture_dir : path-like, optional
         The output folder holding ``<night>/<run>/curves/<seq>.png``; the pictures
-        of valid, located curves found there are packed (none when ``None``, e.g.
-        ``run --skip pictures``).
+        of located curves (valid and rejected) found there are packed (none when
+        ``None``, e.g. ``run --skip pictures``).
+    out_dir : path-like, optional
+        The output folder in which the linked clips and TSVs are looked for
+        (default: ``picture_dir``).
+    limits : (float, float)
+        The class limits for the legend.
+    extra_layers : sequence of KmlLayer
+        Extra top-level folders (other stages' map layers), see :class:`KmlLayer`.
     """
+    df = _with_paths(classifier, out_dir if out_dir is not None else picture_dir)
     members = {}
-    if picture_dir is not None:
-        valid = classifier[valid_mask(classifier) & classifier["lat"].notna().to_numpy()]
-        for row in valid.itertuples(index=False):
+    if picture_dir is not None and len(df):
+        located = df[pd.to_numeric(df["lat"], errors="coerce").notna().to_numpy()]
+        for row in located.itertuples(index=False):
             png = Path(picture_dir) / str(row.night) / str(row.run) / "curves" / \
                 f"{int(row.seq):04d}.png"
             if png.is_file():
                 data = _jpeg(png)
                 if data is not None:
                     members[row.curve_id] = (picture_member(row.night, row.run, row.seq), data)
-    doc = build_kml_document(classifier, tracks, frozenset(members))
+    doc = build_kml_document(df, tracks, frozenset(members), mode="kmz", limits=limits,
+                             extra_layers=extra_layers)
     path = Path(path)
     with atomic_path(path) as tmp:
         with zipfile.ZipFile(tmp, "w") as zf:
             info = zipfile.ZipInfo("doc.kml", _ZIP_TIME)
             info.compress_type = zipfile.ZIP_DEFLATED
             zf.writestr(info, doc)
+            for name, data in ((ICON_MEMBER, icon_png()), (LEGEND_MEMBER, legend_png(limits))):
+                info = zipfile.ZipInfo(name, _ZIP_TIME)
+                zf.writestr(info, data)
             for _, (name, data) in sorted(members.items()):
                 info = zipfile.ZipInfo(name, _ZIP_TIME)
                 info.compress_type = zipfile.ZIP_STORED  # JPEG does not deflate
                 zf.writestr(info, data)
+    return path
+
+
+def write_kml_file(path, classifier: pd.DataFrame, tracks=None, *, out_dir=None,
+                   limits=(LOW_LIMIT, HIGH_LIMIT), extra_layers=()) -> Path:
+    """Write ``campaign.kml``: the KMZ's document with links to the files beside it."""
+    path = Path(path)
+    df = _with_paths(classifier, out_dir if out_dir is not None else path.parent)
+    doc = build_kml_document(df, tracks, mode="kml", limits=limits, extra_layers=extra_layers)
+    atomic_write_bytes(path, doc)
     return path

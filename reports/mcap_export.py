@@ -10,15 +10,30 @@ topic                    schema                      one message per
                                                      speeds [km/h], slip [%], forces [N],
                                                      COF, distance [m], wheel down
 ``/gps``                 ``foxglove.LocationFix``    accepted GPS fix (WGS84)
+``/gps/quality``         ``trispec.GpsQuality``      accepted GPS fix: its quality (GPS,
+                                                     DGPS) and nominal accuracy [m]
 ``/camera1/image``       ``foxglove.CompressedImage`` camera-1 frame with a picture
                                                      (the JPEG packet as recorded,
-                                                     ``format: jpeg``, base64 in JSON)
+                                                     ``format: jpeg``, base64 in JSON),
+                                                     ``frame_id`` always ``camera1``
+``/camera1/frame``       ``trispec.CameraFrame``     the same frame: its number in
+                                                     ``1.log`` and its AVI segment
 ``/trispec/curves``      ``trispec.Curve``           detected cycle, at its start: the
                                                      classifier row (key values)
 ``/trispec/events``      ``foxglove.Log``            detected cycle, at its start: one
                                                      line "curve 0003 high f=0.21" (INFO)
                                                      or "... invalid: reason" (WARNING)
 =======================  ==========================  ===================================
+
+Foxglove conventions: ``frame_id`` names a constant coordinate frame (``gps``,
+``camera1``), never a per-message value (the frame number has its own topic);
+``/gps`` carries the fix quality as a nominal ``position_covariance``
+(``APPROXIMATED``: DGPS :data:`DGPS_SIGMA_M`, GPS :data:`GPS_SIGMA_M`; the recorder
+logs no accuracy) and as the fix colour (green DGPS, orange GPS); positions bridged
+by the odometer between fixes are not fixes, they appear as ``position_source:
+odometer`` in ``/trispec/curves``.  A Foxglove layout for these topics is shipped as
+``docs/foxglove-layout.json`` (:func:`foxglove_layout`; import it in Foxglove with
+*Layouts > Import from file*).
 
 Log and publish times are the UTC stamps [ns since 1970].  Non-finite numbers are
 written as JSON ``null``.  Messages are written in time order; the file is
@@ -41,7 +56,15 @@ from ..ingest.video import index_camera
 from ..atomic import atomic_open
 from ..pipeline.stats import is_true
 
-__all__ = ["SIGNAL_FIELDS", "TOPICS", "write_run_mcap"]
+__all__ = ["SIGNAL_FIELDS", "TOPICS", "foxglove_layout", "write_run_mcap"]
+
+#: Nominal 1-sigma horizontal accuracy [m] of a DGPS fix (the recorder logs none).
+DGPS_SIGMA_M = 1.0
+#: Nominal 1-sigma horizontal accuracy [m] of a plain GPS fix.
+GPS_SIGMA_M = 5.0
+#: Coordinate frames (constant per sensor, Foxglove's convention).
+CAMERA_FRAME = "camera1"
+GPS_FRAME = "gps"
 
 #: ``/trispec/signals`` fields: (message field, signals key, factor to the unit).
 SIGNAL_FIELDS = (
@@ -55,7 +78,20 @@ SIGNAL_FIELDS = (
     ("cof", "cof", 1.0),
     ("distance_m", "distance_m", 1.0),
 )
-TOPICS = ("/trispec/signals", "/gps", "/camera1/image", "/trispec/curves", "/trispec/events")
+TOPICS = ("/trispec/signals", "/gps", "/camera1/image", "/trispec/curves", "/trispec/events",
+          "/gps/quality", "/camera1/frame")
+#: Field descriptions of ``/trispec/signals``.
+SIGNAL_DESCRIPTIONS = {
+    "v_train_kmh": "train speed from the train-wheel pulses [km/h]",
+    "v_wheel_kmh": "measuring-wheel peripheral speed from its pulses [km/h]",
+    "v_cor_kmh": "train speed from the optical cor sensor, an independent check [km/h]",
+    "slip_pct": "slip S = 100 (v_wheel - v_train) / v_train [%]; > 0 while driving",
+    "fx_n": "longitudinal (traction) force, calibrated, zero drift removed [N]",
+    "fy_n": "lateral force, calibrated [N]",
+    "fz_n": "normal force on the measuring wheel, calibrated [N]",
+    "cof": "coefficient of friction Fx / Fz [-]",
+    "distance_m": "distance travelled since the start of the run [m]",
+}
 
 _TIME = {"type": "object", "title": "time",
          "properties": {"sec": {"type": "integer", "minimum": 0},
@@ -67,8 +103,11 @@ SCHEMAS = {
         "title": "trispec.Signals", "type": "object",
         "description": "Synchronised, calibrated TriSpec signals (one sample)",
         "properties": {"timestamp": _TIME,
-                       **{f: {**_NUM, "description": f} for f, _, _ in SIGNAL_FIELDS},
-                       "wheel_down": {"type": "boolean"}},
+                       **{f: {**_NUM, "description": SIGNAL_DESCRIPTIONS[f]}
+                          for f, _, _ in SIGNAL_FIELDS},
+                       "wheel_down": {"type": "boolean", "description":
+                                      "measuring wheel lowered on the rail (Fz above the "
+                                      "wheel-down threshold)"}},
     },
     "foxglove.LocationFix": {
         "title": "foxglove.LocationFix", "type": "object",
@@ -84,21 +123,64 @@ SCHEMAS = {
                                                    {"title": "APPROXIMATED", "const": 1},
                                                    {"title": "DIAGONAL_KNOWN", "const": 2},
                                                    {"title": "KNOWN", "const": 3}]},
+            "color": {"type": "object", "title": "foxglove.Color",
+                      "description": "Color used to visualize the location",
+                      "properties": {"r": {"type": "number"}, "g": {"type": "number"},
+                                     "b": {"type": "number"}, "a": {"type": "number"}}},
         },
+    },
+    "trispec.GpsQuality": {
+        "title": "trispec.GpsQuality", "type": "object",
+        "description": "Quality of one accepted GPS fix of wissel.gpslog",
+        "properties": {
+            "timestamp": _TIME,
+            "fix_code": {"type": "integer", "description":
+                         "fix column of wissel.gpslog: 1 = GPS, 2 = DGPS"},
+            "fix": {"type": "string", "description": "GPS or DGPS"},
+            "horizontal_sigma_m": {"type": "number", "description":
+                                   "nominal 1-sigma horizontal accuracy of this fix "
+                                   "type [m] (not measured)"}},
+    },
+    "trispec.CameraFrame": {
+        "title": "trispec.CameraFrame", "type": "object",
+        "description": "Identity of the camera frame published on /camera1/image at the "
+                       "same time",
+        "properties": {
+            "timestamp": _TIME, "frame_id": {"type": "string",
+                                             "description": "coordinate frame (camera1)"},
+            "frame_number": {"type": "integer", "description":
+                             "frame number as listed in 1.log (classifier frame1_start "
+                             "... frame1_stop)"},
+            "segment": {"type": "integer", "description": "AVI segment of the frame"}},
     },
     "foxglove.CompressedImage": {
         "title": "foxglove.CompressedImage", "type": "object",
         "description": "A compressed image",
         "properties": {"timestamp": _TIME, "frame_id": {"type": "string"},
-                       "data": {"type": "string", "contentEncoding": "base64"},
-                       "format": {"type": "string"}},
+                       "data": {"type": "string", "contentEncoding": "base64",
+                                "description": "the JPEG packet as recorded"},
+                       "format": {"type": "string", "description": "jpeg"}},
     },
     "trispec.Curve": {
         "title": "trispec.Curve", "type": "object",
         "description": "One detected measuring cycle (classifier.csv row)",
-        "properties": {"timestamp": _TIME, "curve_id": {"type": "string"},
-                       "valid": {"type": "boolean"}, "reject_reason": {"type": "string"},
-                       "friction_class": {"type": "string"}},
+        "properties": {"timestamp": _TIME,
+                       "curve_id": {"type": "string",
+                                    "description": "<night>/<run>/<seq>, as classifier.csv"},
+                       "valid": {"type": "boolean",
+                                 "description": "passed every check (empty reject_reason)"},
+                       "reject_reason": {"type": "string", "description":
+                                         "reason codes joined by ';' (README)"},
+                       "friction_class": {"type": "string", "description":
+                                          "low / medium / high (thesis Table 5.3); empty "
+                                          "when invalid"},
+                       "cof_half_slip": {**_NUM, "description":
+                                         "COF at half the maximum slip [-]"},
+                       "slip_max_pct": {**_NUM, "description": "largest slip [%]"},
+                       "train_speed_kmh": {**_NUM, "description": "train speed [km/h]"},
+                       "position_source": {"type": ["string", "null"], "description":
+                                           "dgps, gps, odometer (bridged from the last "
+                                           "fix) or none"}},
         "additionalProperties": True,
     },
     "foxglove.Log": {
@@ -117,14 +199,67 @@ SCHEMAS = {
 }
 _TOPIC_SCHEMA = dict(zip(TOPICS, ("trispec.Signals", "foxglove.LocationFix",
                                   "foxglove.CompressedImage", "trispec.Curve",
-                                  "foxglove.Log"), strict=True))
+                                  "foxglove.Log", "trispec.GpsQuality",
+                                  "trispec.CameraFrame"), strict=True))
+_FIX = {1: ("GPS", GPS_SIGMA_M, {"r": 1.0, "g": 0.5, "b": 0.05, "a": 1.0}),
+        2: ("DGPS", DGPS_SIGMA_M, {"r": 0.17, "g": 0.63, "b": 0.17, "a": 1.0})}
 #: Values of the classifier row copied into ``/trispec/curves``.
 CURVE_FIELDS = ("curve_id", "seq", "start_utc", "stop_utc", "duration_s", "lat", "lon",
                 "distance_m", "train_speed_kmh", "frame1_start", "frame1_stop",
                 "frame2_start", "frame2_stop", "frame3_start", "frame3_stop",
                 "slip_max_pct", "cof_half_slip", "friction_class", "valid", "reject_reason",
                 "fit_a", "fit_b", "fit_c", "cof_max", "slip_at_cof_max", "cof_09max",
-                "slip_at_cof_09max", "cof_15", "slope_15", "initial_slope")
+                "slip_at_cof_09max", "cof_15", "slope_15", "initial_slope",
+                "normal_force_n", "position_source", "track", "direction")
+
+
+def foxglove_layout() -> dict:
+    """A Foxglove layout for the run MCAP files (``docs/foxglove-layout.json``).
+
+    Map of ``/gps`` (fixes coloured by quality), camera-1 images, plots of slip, COF,
+    normal force and speeds, the curve events as a log and the curve rows as raw
+    messages.  The panel configuration keys are those Foxglove writes when it exports
+    a layout; Foxglove fills in any key it does not find.
+    """
+    sig = "/trispec/signals"
+
+    def plot(title, fields):
+        return {"title": title, "paths": [{"value": f"{sig}.{f}", "enabled": True,
+                                            "timestampMethod": "receiveTime"}
+                                           for f in fields],
+                "showXAxisLabels": True, "showYAxisLabels": True, "showLegend": True,
+                "legendDisplay": "floating", "isSynced": True, "xAxisVal": "timestamp"}
+
+    return {
+        "configById": {
+            "Map!trispec": {"layers": {}, "topicConfig": {"/gps": {}},
+                            "disabledTopics": [], "followTopic": "/gps",
+                            "followMode": "follow", "zoomLevel": 15},
+            "Image!camera1": {"imageMode": {"imageTopic": "/camera1/image"},
+                              "cameraState": {}},
+            "Plot!slip": plot("slip [%] and COF [-]", ["slip_pct", "cof"]),
+            "Plot!forces": plot("forces [N]", ["fx_n", "fz_n"]),
+            "Plot!speeds": plot("speeds [km/h]", ["v_train_kmh", "v_wheel_kmh",
+                                                  "v_cor_kmh"]),
+            "Log!events": {"searchTerms": [], "minLogLevel": 1,
+                           "topicToRender": "/trispec/events"},
+            "RawMessages!curves": {"topicPath": "/trispec/curves", "diffEnabled": False,
+                                   "expansion": "all"},
+        },
+        "globalVariables": {}, "userNodes": {}, "playbackConfig": {"speed": 1},
+        "layout": {
+            "direction": "row", "splitPercentage": 40,
+            "first": {"direction": "column", "splitPercentage": 55,
+                      "first": "Map!trispec", "second": "Image!camera1"},
+            "second": {"direction": "column", "splitPercentage": 70,
+                       "first": {"direction": "column", "first": "Plot!slip",
+                                 "second": {"direction": "column", "first": "Plot!forces",
+                                            "second": "Plot!speeds"},
+                                 "splitPercentage": 34},
+                       "second": {"direction": "row", "first": "Log!events",
+                                  "second": "RawMessages!curves"}},
+        },
+    }
 
 
 def _stamp(t_ns: int) -> dict:
@@ -226,6 +361,12 @@ def _camera_frames(run_path: Path, camera: int = 1):
     return frames, packets
 
 
+def _fix(gps, i):
+    """(name, nominal sigma [m], colour) of fix ``i`` (GPS when the code is unknown)."""
+    code = int(np.asarray(gps["fix"])[i]) if "fix" in gps else 1
+    return _FIX.get(code, _FIX[1])
+
+
 def write_run_mcap(path, run_result, run_path=None, *, camera: bool = True,
                    progress=None) -> Path:
     """Write the MCAP file of one run.
@@ -256,7 +397,7 @@ def write_run_mcap(path, run_result, run_path=None, *, camera: bool = True,
     curves = [(t, row) for row in run_result.rows
               if (t := _utc_ns(row.get("start_utc"))) is not None]
     t_cur = np.array([t for t, _ in curves], dtype=np.int64)
-    times = [t_sig, t_gps, t_cam, t_cur, t_cur]
+    times = [t_sig, t_gps, t_cam, t_cur, t_cur, t_gps, t_cam]
     all_t = np.concatenate(times) if any(len(t) for t in times) else np.zeros(0, np.int64)
     topic_of = np.concatenate([np.full(len(t), k, np.int8) for k, t in enumerate(times)])
     index_of = np.concatenate([np.arange(len(t)) for t in times])
@@ -289,15 +430,27 @@ def write_run_mcap(path, run_result, run_path=None, *, camera: bool = True,
                        **{f: _clean(v[i]) for f, v in cols.items()},
                        "wheel_down": bool(down[i])}
             elif k == 1:
-                msg = {"timestamp": _stamp(t), "frame_id": "gps",
+                name, sigma, colour = _fix(gps, i)
+                msg = {"timestamp": _stamp(t), "frame_id": GPS_FRAME,
                        "latitude": float(gps["lat"][i]), "longitude": float(gps["lon"][i]),
-                       "altitude": 0.0, "position_covariance": [0.0] * 9,
-                       "position_covariance_type": 0}
+                       "altitude": 0.0,
+                       "position_covariance": [sigma ** 2, 0.0, 0.0, 0.0, sigma ** 2, 0.0,
+                                               0.0, 0.0, (2 * sigma) ** 2],
+                       "position_covariance_type": 1, "color": colour}
             elif k == 2:
                 _, number, s, within = frames[i]
-                msg = {"timestamp": _stamp(t), "frame_id": f"camera1/frame/{number}",
+                msg = {"timestamp": _stamp(t), "frame_id": CAMERA_FRAME,
                        "data": base64.b64encode(packets.packet(s, within)).decode(),
                        "format": "jpeg"}
+            elif k == 5:
+                name, sigma, _ = _fix(gps, i)
+                code = int(np.asarray(gps["fix"])[i]) if "fix" in gps else 0
+                msg = {"timestamp": _stamp(t), "fix_code": code, "fix": name,
+                       "horizontal_sigma_m": sigma}
+            elif k == 6:
+                _, number, s, _ = frames[i]
+                msg = {"timestamp": _stamp(t), "frame_id": CAMERA_FRAME,
+                       "frame_number": int(number), "segment": int(s)}
             elif k == 3:
                 row = curves[i][1]
                 msg = {"timestamp": _stamp(t),

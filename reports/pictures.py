@@ -8,6 +8,14 @@ thesis 5.4.6.2: date and hour of the start, latitude and longitude at the start,
 distance, train speed at the start, start/stop frames of the three cameras, COF at
 half the maximum slip, duration, friction class, valid or the reject reason.
 
+An inset (upper left, where the braking half never goes: its COF is negative) shows
+the first :data:`INSET_SLIP_PCT` % of slip of the traction half, where the key
+points, the initial-slope tangent and the fit sit within a few pixels of the main
+axes.  The marker legend lists only what the picture draws (an invalid curve without
+a fit gets no fit, tangent or key-point entries).  The text panel adds the normal
+force, track and direction, the position source and, for a rejected curve, the
+reasons in words (:data:`trispec.pipeline.reasons.REASONS`).
+
 Speed: a :class:`CurvePainter` keeps one matplotlib figure (Agg canvas) whose
 artists are updated in place for every curve; the rendered RGBA buffer is encoded
 to PNG by OpenCV (no metadata, so the same inputs give byte-identical files).  On
@@ -17,6 +25,7 @@ one core this is about 10 ms per curve (``benchmarks/bench_reports.py``).
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import cv2
@@ -24,7 +33,11 @@ import numpy as np
 
 from ..model.empirical import lognormal_traction
 from ..atomic import atomic_write_bytes
+from ..pipeline.reasons import REASONS
 from ..pipeline.stats import is_true
+
+#: Slip range [%] of the inset (the initial slope and the maximum live there).
+INSET_SLIP_PCT = 3.0
 
 __all__ = ["CurvePainter", "curve_legend_lines", "write_run_pictures"]
 
@@ -65,6 +78,13 @@ def _is_valid(row) -> bool:
     return is_true(row.get("valid"))
 
 
+def _night_track(night) -> str:
+    from ..pipeline.results import night_track
+
+    t = night_track(str(night or ""))
+    return f"{t} (night name)" if t else "-"
+
+
 def curve_legend_lines(row: dict) -> list[str]:
     """Return the legend text of thesis 5.4.6.2 for a classifier row, one string a line."""
     start = str(row.get("start_utc", ""))
@@ -81,12 +101,25 @@ def curve_legend_lines(row: dict) -> list[str]:
         f"         3: {_frames(row, 3)}",
         f"COF at {_fmt(half, 1)} % slip: {_fmt(row.get('cof_half_slip'), 3)}",
         f"duration {_fmt(row.get('duration_s'), 2)} s",
-        f"class    {row.get('friction_class') or '-'}",
+        f"class    {row.get('friction_class') or '-'}" if _is_valid(row) else
+        f"class    - (its COF alone: {row.get('friction_class') or '-'})",
+        f"normal force {_fmt(row.get('normal_force_n'), 0)} N",
+        f"track    {row.get('track') or _night_track(row.get('night'))}",
     ]
+    if row.get("direction"):
+        lines += textwrap.wrap(f"         {row.get('direction')}", 44,
+                               subsequent_indent=" " * 9)
+    lines.append(f"position {row.get('position_source') or '-'}"
+                 + (" (bridged by the odometer)" if row.get("position_source") == "odometer"
+                    else ""))
     if _is_valid(row):
         lines.append("valid")
     else:
-        lines.append(f"INVALID: {row.get('reject_reason') or '?'}")
+        codes = [c for c in str(row.get("reject_reason") or "?").split(";") if c]
+        lines.append(f"INVALID: {', '.join(codes)}")
+        for c in codes:
+            lines += textwrap.wrap(f"- {REASONS.get(c, 'unknown reason')}", 44,
+                                   subsequent_indent="  ")
     if math.isfinite(_num(row.get("fit_a"))):
         lines.append(f"Eq. 5.2 a={_fmt(row.get('fit_a'), 3)} b={_fmt(row.get('fit_b'), 3)} "
                      f"c={_fmt(row.get('fit_c'), 3)}")
@@ -161,20 +194,51 @@ class CurvePainter:
         self.p_half = line("*", ms=11, color="#ff7f0e", label="f at S_max / 2")
         self.dynamic = (self.l_trac, self.l_brake, self.l_fit, self.l_tan, self.p_max,
                         self.p_09, self.p_15, self.p_tan, self.p_half)
-        leg = ax.legend(loc="lower right", fontsize=7, framealpha=0.85)
-        for h in leg.legend_handles:  # legend entries are static copies
-            h.set_animated(False)
+        # the inset: first INSET_SLIP_PCT % of the traction half
+        pos = ax.get_position()
+        axi = fig.add_axes((pos.x0 + 0.06 * pos.width, pos.y0 + 0.56 * pos.height,
+                            0.36 * pos.width, 0.40 * pos.height))
+        axi.set_xlim(0.0, INSET_SLIP_PCT)
+        axi.tick_params(labelsize=6, pad=1)
+        axi.grid(True, color="0.9", lw=0.4)
+        axi.set_title(f"0-{INSET_SLIP_PCT:g} % slip", fontsize=7, pad=2)
+        self.ax_in = axi
+
+        def iline(*args, **kw):
+            (art,) = axi.plot([], [], *args, animated=True, **kw)
+            return art
+
+        self.inset = (iline(".", ms=2.5, color="#1f77b4"), iline("-", lw=1.4, color="k"),
+                      iline("--", lw=1.1, color="0.2"),
+                      iline("o", ms=6, mfc="none", mec="r", mew=1.3),
+                      iline("s", ms=5, mfc="none", mec="m", mew=1.2),
+                      iline("D", ms=4, mfc="none", mec="0.3", mew=1.1))
         self._backgrounds = {}
         ttf = os.path.join(matplotlib.get_data_path(), "fonts", "ttf")
         self.font = ImageFont.truetype(os.path.join(ttf, "DejaVuSansMono.ttf"), 12)
         self.font_badge = ImageFont.truetype(os.path.join(ttf, "DejaVuSans-Bold.ttf"), 16)
 
+    def _drawn(self) -> tuple:
+        """Which of the dynamic artists have data (the legend lists only those)."""
+        return tuple(len(a.get_xdata()) > 0 for a in self.dynamic)
+
     def _background(self, xlim: float, ylim: float):
-        key = (xlim, ylim)
+        drawn = self._drawn()
+        key = (xlim, ylim, drawn)
         bg = self._backgrounds.get(key)
         if bg is None:
             self.ax.set_xlim(-xlim, xlim)
             self.ax.set_ylim(-ylim, ylim)
+            self.ax_in.set_ylim(0.0, ylim)
+            old = self.ax.get_legend()
+            if old is not None:
+                old.remove()
+            handles = [a for a, d in zip(self.dynamic, drawn, strict=True) if d]
+            if handles:
+                leg = self.ax.legend(handles=handles, loc="lower right", fontsize=7,
+                                     framealpha=0.85)
+                for h in leg.legend_handles:  # legend entries are static copies
+                    h.set_animated(False)
             self.canvas.draw()
             bg = self.canvas.copy_from_bbox(self.fig.bbox)
             self._backgrounds[key] = bg
@@ -182,6 +246,7 @@ class CurvePainter:
                                                                          (-ylim, ylim)):
             self.ax.set_xlim(-xlim, xlim)
             self.ax.set_ylim(-ylim, ylim)
+            self.ax_in.set_ylim(0.0, ylim)
         return bg
 
     def _update(self, row: dict, curve) -> tuple[float, float]:
@@ -222,6 +287,18 @@ class CurvePainter:
         yh = _num(row.get("cof_half_slip"))
         self.p_half.set_data(([smax / 2], [yh]) if math.isfinite(yh) and math.isfinite(smax)
                              else ([], []))
+        # the inset repeats the traction half, fit, tangent and the near key points
+        in_trac, in_fit, in_tan, in_max, in_09, in_tp = self.inset
+        m = s[:nt] <= INSET_SLIP_PCT * 1.05
+        in_trac.set_data(s[:nt][m], f[:nt][m])
+        if len(self.l_fit.get_xdata()):
+            sg = np.linspace(1e-3, INSET_SLIP_PCT, 200)
+            in_fit.set_data(sg, lognormal_traction(sg, a, b, c))
+        else:
+            in_fit.set_data([], [])
+        in_tan.set_data(*self.l_tan.get_data())
+        for dst, src in ((in_max, self.p_max), (in_09, self.p_09), (in_tp, self.p_tan)):
+            dst.set_data(*src.get_data())
         return xlim, ylim
 
     def render(self, row: dict, curve=None) -> np.ndarray:
@@ -242,6 +319,8 @@ class CurvePainter:
         self.canvas.restore_region(bg)
         for art in self.dynamic:
             self.ax.draw_artist(art)
+        for art in self.inset:
+            self.ax_in.draw_artist(art)
         return np.asarray(self.canvas.buffer_rgba())
 
     def _panel(self, row: dict) -> np.ndarray:

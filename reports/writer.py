@@ -8,20 +8,23 @@ Per run (:func:`write_run_outputs`)::
     OUT/<night>/<run>/curves/<seq>.tsv     filtered cycle (contract B)
     OUT/<night>/<run>/curves/<seq>.png     curve picture (reports.pictures)  [pictures]
     OUT/<night>/<run>/clips/<seq>.avi      camera-1 clip (reports.clips)     [clips]
+    OUT/<night>/<run>/clips/<seq>.srt      its subtitles: curve, class, live values
     OUT/<night>/<run>/<run>.mcap           signals, GPS, video, curve events [mcap]
                                            for Foxglove (reports.mcap_export)
 
 Per campaign (:func:`write_outputs`)::
 
-    OUT/classifier.csv  OUT/runs.csv  OUT/provenance.json  statistics tables
-    OUT/campaign.kml                       placemarks of the valid curves (reports.kml)
-    OUT/campaign.kmz                       folders, pictures, track (reports.kmz); packs
-                                           the pictures only when they were written
+    OUT/classifier.csv (+ .csvt types)  OUT/runs.csv  OUT/provenance.json  statistics
+    OUT/campaign.kmz                       folders, pictures, track, legend (reports.kmz);
+                                           packs the pictures only when they were written
+    OUT/campaign.kml                       the same document, linking the files beside it
     OUT/report/index.html, night_*.html    statistics report (reports.report_html)
     OUT/report/img/*.png                   its plots                          [report]
 
 The names in brackets are those ``run --skip`` accepts (:data:`SKIPPABLE`); leaving
-one out changes no other file, except that the KMZ then has no pictures.  Progress:
+one out changes no other file, except those that link to it: the KMZ then packs no
+pictures, and the links of the KMZ, KML and report and the path columns of
+classifier.csv name only the files that were written (no dead link).  Progress:
 any callable ``progress(stage, done, total)`` (:mod:`trispec.reports.progress`).
 """
 
@@ -32,7 +35,8 @@ import pandas as pd
 
 from ..atomic import atomic_open, atomic_write_bytes, atomic_write_text
 from ..pipeline.results import provenance_json
-from .classifier import write_classifier
+from .classifier import with_output_paths, write_classifier
+from ..pipeline.stats import HIGH_LIMIT, LOW_LIMIT
 from .csvsafe import neutralise
 from .curves import write_curve_tsv
 from .kml import write_kml
@@ -75,7 +79,7 @@ def write_run_outputs(out_dir, run_result, skip=frozenset(), progress=None, *,
         for cam in clip_cameras:
             write_run_clips(out_dir, spec.path, run_result.rows, night=run_result.night,
                             run=run_result.run, camera=cam, mode=clip_mode,
-                            progress=progress)
+                            progress=progress, signals=run_result.signals)
     if "mcap" not in skip and run_result.status == "ok" and run_result.signals:
         from .mcap_export import write_run_mcap
 
@@ -103,13 +107,16 @@ def check_skip(values) -> frozenset:
     return out
 
 
-def write_outputs(result, skip=frozenset(), progress=None) -> pd.DataFrame:
+def write_outputs(result, skip=frozenset(), progress=None, *, extra_layers=()) -> pd.DataFrame:
     """The campaign-level outputs, from the reduced :class:`CampaignResult`.
 
-    ``classifier.csv``, ``runs.csv``, ``campaign.kml``, ``campaign.kmz``,
-    ``provenance.json`` and the statistics tables; returns the classifier table.  The
-    per-run files are written as each run finishes (:func:`write_run_outputs`), the
-    rheology table and the report after this (``trispec.process``).
+    ``classifier.csv`` (+ ``classifier.csvt``), ``runs.csv``, ``campaign.kml``,
+    ``campaign.kmz``, ``provenance.json`` and the statistics tables; returns the
+    classifier table with the path columns
+    (:func:`trispec.reports.classifier.with_output_paths`), which is also stored back
+    into ``result.classifier`` so that the report links only to files that exist.
+    The per-run files are written as each run finishes (:func:`write_run_outputs`),
+    the rheology table and the report after this (``trispec.process``).
 
     Parameters
     ----------
@@ -123,21 +130,32 @@ def write_outputs(result, skip=frozenset(), progress=None) -> pd.DataFrame:
         Progress hook ``progress(stage, done, total)`` (see
         :mod:`trispec.reports.progress`), e.g. a
         :class:`~trispec.reports.progress.ProgressBar`.
+    extra_layers : sequence of trispec.reports.kmz.KmlLayer
+        Extra map folders of other stages, added to both ``campaign.kmz`` and
+        ``campaign.kml``.
     """
     skip = check_skip(skip)
     out = result.out_dir
-    df = result.classifier
+    hook = progress or null_progress
+    hook("campaign tables", 0, 1)
+    df = with_output_paths(result.classifier, out)
+    result.classifier = df
     write_classifier(out / "classifier.csv", df)
     with atomic_open(out / "runs.csv", "w") as fh:
         neutralise(result.runs_table).to_csv(fh, index=False, lineterminator="\n")
-    write_kml(out / "campaign.kml", df)
+    hook("campaign tables", 1, 1)
     tracks = {(r.night, r.run): r.signals["gps"] for r in result.runs
               if isinstance(r.signals, dict) and "gps" in r.signals}
-    hook = progress or null_progress
-    hook("campaign.kmz", 0, 1)
+    classes = getattr(result.config, "classes", None)
+    limits = (classes.low, classes.high) if classes is not None else (LOW_LIMIT, HIGH_LIMIT)
+    hook("campaign.kmz", 0, 2)
+    write_kml(out / "campaign.kml", df, tracks, out_dir=out, limits=limits,
+              extra_layers=extra_layers)
+    hook("campaign.kmz", 1, 2)
     write_kmz(out / "campaign.kmz", df, tracks,
-              picture_dir=None if "pictures" in skip else out)
-    hook("campaign.kmz", 1, 1)
+              picture_dir=None if "pictures" in skip else out, out_dir=out, limits=limits,
+              extra_layers=extra_layers)
+    hook("campaign.kmz", 2, 2)
     atomic_write_text(out / "provenance.json", provenance_json(result) + "\n")
     write_statistics_tables(out, result.statistics)
     return df

@@ -118,3 +118,69 @@ class Page(HTMLParser):
             self._cell += data
         if self._tag in ("h1", "h2"):
             self.headings.append(data.strip())
+
+
+def _hrefs_of_kml(text: str):
+    """Every link of a KML document: Icon hrefs and the href/src of balloon HTML."""
+    import re
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(text)
+    ns = "{http://www.opengis.net/kml/2.2}"
+    out = [el.text for el in root.iter(f"{ns}href") if el.text]
+    for el in root.iter(f"{ns}description"):
+        p = Page()
+        p.feed(el.text or "")
+        out += [x for x in p.links if x] + [i.get("src") for i in p.images if i.get("src")]
+        out += re.findall(r"(?:href|src)=\"(http[^\"]+)\"", el.text or "")
+    return out
+
+
+def dead_links(out: Path) -> list[str]:
+    """Links of the report pages, ``campaign.kml`` and the KMZ's ``doc.kml`` that do not
+    resolve, as Google Earth and a browser resolve them (a KMZ's relative links inside
+    the archive, ``../`` next to it; ``x.kmz/member`` inside that KMZ), and any link
+    leaving the machine (``http``).
+    """
+    import zipfile
+    from urllib.parse import unquote
+
+    out = Path(out)
+    bad = []
+    kmz = out / "campaign.kmz"
+    members = set(zipfile.ZipFile(kmz).namelist()) if kmz.is_file() else set()
+
+    def check(href, base: Path, where, in_kmz=False):
+        if href.startswith(("data:", "#", "mailto:")):
+            return
+        if "://" in href:
+            bad.append(f"{where}: {href} (leaves the machine)")
+            return
+        h = unquote(href.split("#")[0])
+        if in_kmz and not h.startswith("../"):
+            if h not in members:
+                bad.append(f"{where}: {href} (not in the KMZ)")
+            return
+        if in_kmz:
+            h = h[3:]
+        if ".kmz/" in h:
+            name, member = h.split(".kmz/", 1)
+            if not (base / f"{name}.kmz").is_file() or member not in members:
+                bad.append(f"{where}: {href}")
+            return
+        if not (base / h).exists():
+            bad.append(f"{where}: {href}")
+
+    for page in sorted((out / "report").glob("*.html")):
+        p = Page()
+        p.feed(page.read_text(encoding="utf-8"))
+        for href in [x for x in p.links if x] + [i.get("src") for i in p.images]:
+            check(href, page.parent, page.name)
+    if (out / "campaign.kml").is_file():
+        for href in _hrefs_of_kml((out / "campaign.kml").read_text(encoding="utf-8")):
+            check(href, out, "campaign.kml")
+    if members:
+        doc = zipfile.ZipFile(kmz).read("doc.kml").decode("utf-8")
+        for href in _hrefs_of_kml(doc):
+            check(href, out, "campaign.kmz", in_kmz=True)
+    return bad

@@ -70,8 +70,16 @@ def test_kml_reads_text_false_as_invalid(tmp_path):
                        "slip_max_pct": [14.0, 14.0], "train_speed_kmh": [80.0, 80.0],
                        "distance_m": [133.0, 133.0], "duration_s": [6.0, 6.0]})
     write_kml(tmp_path / "c.kml", df)
-    text = (tmp_path / "c.kml").read_text()
-    assert "n/r/0002" in text and "n/r/0001" not in text
+    import xml.etree.ElementTree as ET
+
+    ns = "{http://www.opengis.net/kml/2.2}"
+    folder = {}
+    for d in ET.parse(tmp_path / "c.kml").getroot().iter(f"{ns}Document"):
+        for pm in d.findall(f"{ns}Placemark"):
+            cid = next(s.text for s in pm.iter(f"{ns}SimpleData") if s.get("name") == "curve_id")
+            folder[cid] = d.findtext(f"{ns}name")
+    # "false" as text is invalid: n/r/0001 only in the hidden rejected folder
+    assert folder == {"n/r/0001": "rejected - n/r", "n/r/0002": "high - n/r"}
 
 
 def test_file_errors_share_one_base(tmp_path):

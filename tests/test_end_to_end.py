@@ -97,17 +97,22 @@ def test_kml_has_one_placemark_per_valid_curve(full_output):
 
     out, _ = full_output
     df = read_classifier(out / "classifier.csv")
-    ns = {"k": "http://www.opengis.net/kml/2.2"}
+    ns = "{http://www.opengis.net/kml/2.2}"
     root = ET.parse(out / "campaign.kml").getroot()
-    marks = root.findall(".//k:Placemark", ns)
     valid = df[df["valid"] & df["lat"].notna()].set_index("curve_id")
-    assert len(marks) == len(valid)
-    for pm in marks:
-        name = pm.find("k:name", ns).text
-        lon, lat, *_ = map(float, pm.find(".//k:coordinates", ns).text.strip().split(","))
+    marks = {}
+    for d in root.iter(f"{ns}Document"):  # the class containers "<class> - <night>/<run>"
+        if (d.findtext(f"{ns}name") or "").split(" - ")[0] not in ("high", "medium", "low"):
+            continue
+        for pm in d.iter(f"{ns}Placemark"):
+            data = {s.get("name"): s.text for s in pm.iter(f"{ns}SimpleData")}
+            marks[data["curve_id"]] = pm
+    assert sorted(marks) == sorted(valid.index)
+    for name, pm in marks.items():
+        lon, lat, *_ = map(float, pm.find(f".//{ns}coordinates").text.strip().split(","))
         assert lat == pytest.approx(valid.loc[name, "lat"], abs=1e-6)
         assert lon == pytest.approx(valid.loc[name, "lon"], abs=1e-6)
-        assert pm.find(".//k:when", ns).text == valid.loc[name, "start_utc"]
+        assert pm.find(f".//{ns}when").text == valid.loc[name, "start_utc"]
 
 
 def _tree_digest(root):

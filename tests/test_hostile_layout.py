@@ -186,7 +186,7 @@ def test_nights_with_the_same_sanitised_name_get_their_own_pages(tmp_path):
         assert f"href='{hits[0].name}'" in index
         page = Page()
         page.feed(hits[0].read_text(encoding="utf-8"))
-        t53 = next(t for t in page.tables if t and t[0] and t[0][0] == "friction_class")
+        t53 = next(t for t in page.tables if t and t[0] and t[0][0] == "class")
         assert sum(int(r[2]) for r in t53[1:]) == counts[name]
         seen.add(hits[0].name)
         images.append({i.get("src", "") for i in page.images

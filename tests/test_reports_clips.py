@@ -193,7 +193,7 @@ def test_clips_deterministic(sim, tmp_path):
     spec = {(s.night, s.run): s for s in result.campaign.runs}
     r = result.runs[0]
     paths = write_run_clips(tmp_path, spec[(r.night, r.run)].path, r.rows[:2], night=r.night,
-                            run=r.run)
+                            run=r.run, signals=r.signals)
     for p in paths:
         assert p.read_bytes() == (out / p.relative_to(tmp_path)).read_bytes()
 
@@ -247,3 +247,41 @@ def test_thread_count_does_not_change_the_files(sim, tmp_path):
                          night=r.night, run=r.run, threads=3)
     assert [p.read_bytes() for p in p1] == [p.read_bytes() for p in p3]
     assert len(p1) == 2
+
+
+def test_copy_clips_fit_the_disk_and_carry_a_subtitle(tmp_path):
+    """Packet copy: clips plus their .srt take about the room of the raw video (issue
+    17: 3.4x before); the .srt names the curve, its class and the live slip of every
+    frame.  A clean simulated run (no missing segments, whose placeholders cost extra).
+    """
+    import dataclasses
+
+    from trispec.ingest.campaign import discover_campaign
+    from trispec.ingest.video import index_camera
+    from trispec.pipeline.config import Config
+    from trispec.pipeline.run import process_run
+    from trispec.simulator import SimConfig, simulate_campaign
+
+    cfg = SimConfig.from_options(seed=5, nights=1, runs_per_night=1, duration_s=30.0,
+                                 realities="none", video=True)
+    sim = simulate_campaign(tmp_path / "sim", dataclasses.replace(cfg, frames_per_segment=100))
+    camp = discover_campaign(sim.campaign_dir)
+    spec = camp.runs[0]
+    r = process_run(spec, camp.calibration, Config())
+    paths = write_run_clips(tmp_path / "out", spec.path, r.rows, night=r.night, run=r.run,
+                            mode="lossless", signals=r.signals)
+    assert len(paths) == len(r.rows) > 2
+    raw = sum(s.path.stat().st_size for s in index_camera(spec.path, 1).segments)
+    clips = sum(p.stat().st_size + p.with_suffix(".srt").stat().st_size for p in paths)
+    print(f"clips + srt {clips / 1e6:.2f} MB for {raw / 1e6:.2f} MB of raw video "
+          f"({clips / raw:.2f}x)")
+    assert clips <= 1.2 * raw
+    row = r.rows[1]
+    srt = paths[1].with_suffix(".srt").read_text()
+    cues = srt.strip().split("\n\n")
+    _, n, _ = _read_all(paths[1])
+    assert len(cues) == n
+    mid = cues[len(cues) // 2].splitlines()
+    assert mid[2].startswith(f"{row['curve_id']}  {row['friction_class']}")
+    slip = float(mid[2].split(" S ")[1].split("%")[0])
+    assert -0.5 <= slip <= row["slip_max_pct"] + 0.5

@@ -54,7 +54,7 @@ def test_class_table_and_rejections_match_csv(sample):
     _, df, out = sample
     page = _parse(out / "report" / "index.html")
     valid = df[df["valid"].astype(str).str.lower() == "true"]
-    t53 = _table_after(page, "friction_class")
+    t53 = _table_after(page, "class")
     counts = {row[0]: int(row[2]) for row in t53[1:]}
     assert counts == {c: int((valid["friction_class"] == c).sum())
                       for c in ("low", "medium", "high")}
@@ -65,6 +65,7 @@ def test_class_table_and_rejections_match_csv(sample):
     assert got == want.to_dict() and sum(got.values()) >= len(codes) > 0
     # every rejected curve is listed with a link to its picture
     inv = df[df["valid"].astype(str).str.lower() != "true"]
+    assert (inv["picture_path"].fillna("") != "").all()
     for row in inv.itertuples():
         link = f"../{row.night}/{row.run}/curves/{row.seq:04d}.png"
         assert link in page.links
@@ -80,7 +81,7 @@ def test_night_pages(sample):
         page = _parse(out / "report" / href)
         assert f"Night {night}" in page.headings
         sub = df[(df["night"] == night) & (df["valid"].astype(str).str.lower() == "true")]
-        t53 = _table_after(page, "friction_class")
+        t53 = _table_after(page, "class")
         assert sum(int(r[2]) for r in t53[1:]) == len(sub)
 
 
@@ -93,9 +94,10 @@ def test_rheology_table_and_determinism(sim, tmp_path):
     pages = write_report(tmp_path, result)
     page = _parse(pages[0])
     assert "Rheology (inverted layer parameters)" in page.headings
-    t = _table_after(page, "curve_id")
+    t = _table_after(page, "curve")
     assert [r[0] for r in t[1:]] == list(df["curve_id"].head(3))
-    assert t[2][2] == "2.2e+06"
+    assert t[0][1] == "eyring stress [Pa]"  # the key parameter, with its unit
+    assert t[2][1] == "2.2e+06"
     pages2 = write_report(tmp_path, result)
     assert [p.read_bytes() for p in pages] == [p.read_bytes() for p in pages2]
     # without a rheology table, no such section
@@ -136,7 +138,7 @@ def test_representative_curves_of_a_thesis_like_campaign():
     assert len(fits) >= 3
     table = _table_after(page, "representative")
     assert [r[0] for r in table[1:]] == list(fits["representative"])
-    col = table[0].index("a")
+    col = table[0].index("a [-]")
     for r, want in zip(table[1:], fits["a"], strict=True):
         assert float(r[col]) == pytest.approx(want, rel=1e-3)
     assert "representative" in pngs and "keypoints_2d_classes" in pngs

@@ -42,13 +42,22 @@ def _placemarks(kmz_path):
     doc = kml.KML.from_string(data).features[0]
 
     def walk(f, path):
-        for x in f.features or []:
+        for x in getattr(f, "features", None) or []:
             if type(x).__name__ == "Placemark":
                 yield path, x
             else:
                 yield from walk(x, path + ((x.name, x.visibility),))
 
     return list(walk(doc, ()))
+
+
+def _data(pm):
+    """The typed fields (SchemaData) of a placemark, read from its XML."""
+    import xml.etree.ElementTree as ET
+
+    el = ET.fromstring(pm.to_string())
+    ns = "{http://www.opengis.net/kml/2.2}"
+    return {d.get("name"): d.text for d in el.iter(f"{ns}SimpleData")}
 
 
 def _wkb_point(wkb):
@@ -90,7 +99,9 @@ def test_gdal_reads_one_point_per_valid_curve(sim):
         assert lat == pytest.approx(valid.loc[cid, "lat"], abs=1e-6)
         assert lon == pytest.approx(valid.loc[cid, "lon"], abs=1e-6)
         assert cls == valid.loc[cid, "friction_class"]
-        assert layer.split(" (#")[0] == cls  # the class folder
+        # one uniquely named layer per class container (not "high (#2)")
+        night, run = cid.split("/")[:2]
+        assert layer == f"{cls} - {night}/{run}"
 
 
 def test_folders_timestamps_styles_and_pictures(sim):
@@ -99,10 +110,14 @@ def test_folders_timestamps_styles_and_pictures(sim):
     kmz = zipfile.ZipFile(out / "campaign.kmz")
     points = [(p, pm) for p, pm in _placemarks(out / "campaign.kmz")
               if type(pm.geometry).__name__ == "Point"]
+    points = [(p, pm) for p, pm in points if not p[-1][0].startswith("rejected")]
     assert len(points) == len(valid)
     for path, pm in points:
-        row = valid.loc[pm.name]
-        assert [n for n, _ in path] == [row["night"], str(row["run"]), row["friction_class"]]
+        cid = _data(pm)["curve_id"]
+        row = valid.loc[cid]
+        assert pm.name == str(int(row["seq"]))  # short label
+        assert [n for n, _ in path] == [row["night"], str(row["run"]),
+                                        f"{row['friction_class']} - {row['night']}/{row['run']}"]
         assert pm.times.timestamp.dt == pd.Timestamp(row["start_utc"]).to_pydatetime()
         assert pm.style_url.url == f"#curve_{row['friction_class']}"
         member = f"files/{row['night']}/{row['run']}/{int(row['seq']):04d}.jpg"
@@ -117,7 +132,8 @@ def test_track_lines_coloured_by_class(sim):
     valid = _valid(df)
     lines = [(p, pm) for p, pm in _placemarks(out / "campaign.kmz")
              if type(pm.geometry).__name__ == "LineString"]
-    per_curve = {pm.name.split(" ")[0]: pm for p, pm in lines if pm.name != "measured track"}
+    per_curve = {pm.snippet.text if hasattr(pm.snippet, "text") else str(pm.snippet): pm
+                 for p, pm in lines if pm.name != "measured track"}
     assert sorted(per_curve) == sorted(valid.index)
     for cid, pm in per_curve.items():
         assert pm.style_url.url == f"#curve_{valid.loc[cid, 'friction_class']}"
@@ -136,8 +152,8 @@ def test_invalid_curves_hidden_with_reasons(sample):
     _, df, out = sample
     inv = df[(df["valid"].astype(str).str.lower() != "true") & df["lat"].notna()]
     assert len(inv) > 0
-    marks = {pm.name: (p, pm) for p, pm in _placemarks(out / "campaign.kmz")
-             if p and p[-1][0] == "invalid curves"}
+    marks = {_data(pm)["curve_id"]: (p, pm) for p, pm in _placemarks(out / "campaign.kmz")
+             if p and p[-1][0].startswith("rejected - ")}
     assert sorted(marks) == sorted(inv["curve_id"])
     for row in inv.itertuples():
         path, pm = marks[row.curve_id]

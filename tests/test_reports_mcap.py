@@ -89,11 +89,23 @@ def test_values_match_signals_classifier_and_video(sim):
         assert (c["lat"], c["lon"]) == pytest.approx((row["lat"], row["lon"]), abs=1e-6)
     for _, e in msgs["/trispec/events"]:
         assert e["level"] == 2 and e["name"] in rows.index
-    for _, im in msgs["/camera1/image"][::97]:
+    # a constant coordinate frame; the frame number on /camera1/frame at the same time
+    assert {im["frame_id"] for _, im in msgs["/camera1/image"]} == {"camera1"}
+    numbers = dict((t, f["frame_number"]) for t, f in msgs["/camera1/frame"])
+    assert len(numbers) == len(msgs["/camera1/image"])
+    for t, im in msgs["/camera1/image"][::97]:
         img = cv2.imdecode(np.frombuffer(base64.b64decode(im["data"]), np.uint8),
                            cv2.IMREAD_COLOR)
         assert img.shape == (511, 640, 3) and im["format"] == "jpeg"
-        assert f"camera1/frame/{decode_frame_number(img)}" == im["frame_id"]
+        assert decode_frame_number(img) == numbers[t]
+    # GPS quality: one record per fix, the covariance grows from DGPS to GPS
+    q = msgs["/gps/quality"]
+    assert len(q) == len(msgs["/gps"])
+    codes = np.asarray(sig["gps"]["fix"])
+    assert [m["fix"] for _, m in q] == ["DGPS" if c == 2 else "GPS" for c in codes]
+    for (_, g), (_, m) in zip(msgs["/gps"], q, strict=True):
+        assert g["position_covariance_type"] == 1
+        assert g["position_covariance"][0] == pytest.approx(m["horizontal_sigma_m"] ** 2)
 
 
 def test_mcap_deterministic(sim, tmp_path):
@@ -102,3 +114,29 @@ def test_mcap_deterministic(sim, tmp_path):
     r = result.runs[1]
     p = write_run_mcap(tmp_path / "x.mcap", r, spec[(r.night, r.run)].path)
     assert p.read_bytes() == (run_dir(out, r.night, r.run) / f"{r.run}.mcap").read_bytes()
+
+
+def test_schema_descriptions_and_shipped_layout():
+    from pathlib import Path
+
+    from trispec.reports.mcap_export import SCHEMAS, foxglove_layout
+
+    for name, schema in SCHEMAS.items():
+        for field, spec in schema["properties"].items():
+            if field == "timestamp":
+                continue
+            if name.startswith("trispec."):  # our own: a real description, not the name
+                assert spec.get("description", field) != field, (name, field)
+    shipped = Path(__file__).resolve().parents[1] / "docs" / "foxglove-layout.json"
+    assert json.loads(shipped.read_text()) == foxglove_layout()
+    layout = foxglove_layout()
+    text = json.dumps(layout)
+    for topic in ("/gps", "/camera1/image", "/trispec/events", "/trispec/curves"):
+        assert topic in TOPICS and topic in text
+
+    def leaves(node):
+        if isinstance(node, str):
+            return [node]
+        return leaves(node["first"]) + leaves(node["second"])
+
+    assert sorted(leaves(layout["layout"])) == sorted(layout["configById"])

@@ -9,7 +9,7 @@ from trispec.reports.progress import ProgressBar, stage_iter
 
 def test_non_tty_prints_one_line_per_finished_stage():
     buf = io.StringIO()
-    bar = ProgressBar(buf, tty=False, width=10)
+    bar = ProgressBar(buf, tty=False, width=10, always=True)
     assert list(stage_iter(range(4), "pictures n/r", bar)) == [0, 1, 2, 3]
     for _ in stage_iter([], "clips n/r", bar):
         pass
@@ -20,7 +20,7 @@ def test_non_tty_prints_one_line_per_finished_stage():
 
 def test_tty_redraws_in_place_and_quiet_is_silent():
     buf = io.StringIO()
-    bar = ProgressBar(buf, tty=True, width=4)
+    bar = ProgressBar(buf, tty=True, width=4, ticker=False)
     for i in range(3):
         bar("mcap", i, 2) if i < 2 else bar("mcap", 2, 2)
     text = buf.getvalue()
@@ -55,8 +55,44 @@ def test_writer_reports_stages(tmp_path):
 
 def test_tty_redraws_at_most_once_per_per_cent():
     buf = io.StringIO()
-    bar = ProgressBar(buf, tty=True)
+    bar = ProgressBar(buf, tty=True, ticker=False)
     for i in range(10001):
         bar("clips n/r", i, 10000)
     assert buf.getvalue().count("\r") == 101
     assert buf.getvalue().endswith("10000/10000\n")
+
+
+def test_non_tty_is_silent_unless_asked():
+    buf = io.StringIO()
+    bar = ProgressBar(buf, tty=False)
+    list(stage_iter(range(3), "pictures n/r", bar))
+    bar.close()
+    assert buf.getvalue() == ""
+
+
+def test_overall_eta_and_elapsed_time():
+    now = [0.0]
+    buf = io.StringIO()
+    bar = ProgressBar(buf, tty=True, width=4, ticker=False, clock=lambda: now[0])
+    bar.overall("runs", 0, 4)
+    bar("reading and syncing runs", 0, 4)
+    assert "ETA ?" in buf.getvalue()
+    now[0] = 10.0
+    bar.overall("runs", 1, 4)  # 1 of 4 in 10 s: 30 s to go
+    assert bar.eta() == 30.0
+    bar("reading and syncing runs", 1, 4)
+    tail = buf.getvalue().rsplit("\r", 1)[1]
+    assert "0:10" in tail and "runs 1/4, ETA 0:30" in tail
+
+
+def test_ticker_redraws_a_silent_stage():
+    import time
+
+    buf = io.StringIO()
+    buf.isatty = lambda: True
+    bar = ProgressBar(buf)
+    bar("rheology", 0, 1)
+    n0 = buf.getvalue().count("\r")
+    time.sleep(1.3)
+    bar.close()
+    assert buf.getvalue().count("\r") >= n0 + 2  # redrawn while nothing was reported

@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import pytest
 from click.testing import CliRunner
-from reports_helpers import simulated
+import pandas as pd
+from reports_helpers import dead_links, simulated
 
 from trispec.cli import cli
 
 KINDS = {
-    "clips": lambda rel: rel.parts[-2:-1] == ("clips",) and rel.suffix == ".avi",
+    "clips": lambda rel: rel.parts[-2:-1] == ("clips",) and rel.suffix in (".avi", ".srt"),
     "pictures": lambda rel: rel.parts[-2:-1] == ("curves",) and rel.suffix == ".png",
     "mcap": lambda rel: rel.suffix == ".mcap",
     "report": lambda rel: rel.parts[0] == "report",
 }
-#: Files that record when or how they were made, or embed skipped outputs.
-VOLATILE = {"manifest.json", "campaign.kmz"}
+#: Files that record when or how they were made, or embed or link skipped outputs
+#: (checked below: no dead link, and classifier.csv equal but for the path column).
+VOLATILE = {"manifest.json", "campaign.kmz", "campaign.kml", "classifier.csv"}
+#: The classifier.csv path column of each skippable per-curve output.
+PATH_COLUMN = {"clips": "clip_path", "pictures": "picture_path"}
 
 
 def _files(root):
@@ -31,8 +35,9 @@ def sim(tmp_path_factory):
 def test_skip_leaves_out_exactly_those(sim, tmp_path, skip):
     simres, _, _, full = sim
     out = tmp_path / "out"
+    # the reference was made by process_campaign, whose clips are burned-in overlays
     res = CliRunner().invoke(cli, ["run", str(simres.campaign_dir), "-o", str(out), "-q",
-                                   "--skip", ",".join(skip)])
+                                   "--clips", "overlay", "--skip", ",".join(skip)])
     assert res.exit_code == 0, res.output
     have, ref = _files(out), _files(full)
     for kind, is_kind in KINDS.items():
@@ -43,14 +48,23 @@ def test_skip_leaves_out_exactly_those(sim, tmp_path, skip):
     expected = {rel for rel in ref if not any(KINDS[k](rel) for k in skip)}
     assert set(have) == expected
     for rel in expected:
-        if rel.name not in VOLATILE:
+        if rel.name not in VOLATILE and not (rel.parts[0] == "report"
+                                             and rel.suffix == ".html"):
             assert have[rel].read_bytes() == ref[rel].read_bytes(), rel
+    assert dead_links(out) == []
+    a = pd.read_csv(out / "classifier.csv", dtype=str, keep_default_na=False)
+    b = pd.read_csv(full / "classifier.csv", dtype=str, keep_default_na=False)
+    gone = [PATH_COLUMN[k] for k in skip if k in PATH_COLUMN]
+    for col in gone:
+        assert (a[col] == "").all() and (b[col] != "").any(), col
+    pd.testing.assert_frame_equal(a.drop(columns=gone), b.drop(columns=gone))
     import zipfile
 
     members = zipfile.ZipFile(out / "campaign.kmz").namelist()
     ref_members = zipfile.ZipFile(full / "campaign.kmz").namelist()
     # the KMZ packs the pictures only when they were drawn
-    assert members == (["doc.kml"] if "pictures" in skip else ref_members)
+    assert members == (["doc.kml", "files/circle.png", "files/legend.png"]
+                       if "pictures" in skip else ref_members)
     assert len(ref_members) > 1
 
 
