@@ -19,9 +19,11 @@ from .ingest.curves import read_curve_tsv
 from .pipeline.campaign import reduce
 from .pipeline.config import Config
 from .pipeline.executor import execute, mapper
+from .pipeline.predictions import predictions_table
 from .pipeline.results import CampaignResult
 from .pipeline.rheology import rheology_table
 from .reports.pictures import CurvePainter
+from .reports.predictions import predictions_html, predictions_kml_layer, write_predictions_csv
 from .reports.report_html import write_report
 from .reports.rheology_table import write_rheology_table
 from .reports.statistics_tables import STATISTICS_FILES
@@ -29,8 +31,10 @@ from .reports.writer import check_skip, write_outputs, write_run_outputs
 
 
 #: top-level outputs of OUT besides the per-run folders (output contract B)
-_TOP_LEVEL = ("manifest.json", "classifier.csv", "runs.csv", "provenance.json",
-              "campaign.kml", "campaign.kmz", "rheology.csv", "report", *STATISTICS_FILES)
+_TOP_LEVEL = ("manifest.json", "classifier.csv", "classifier.csvt", "runs.csv",
+              "provenance.json", "campaign.kml", "campaign.kmz", "rheology.csv",
+              "predictions.csv", "report", "spectral", "spectral_friction.csv",
+              "spectral.kmz", "spectral_model.json", *STATISTICS_FILES)
 _TOP_LEVEL_SUFFIXES = (".csv", ".kml", ".kmz", ".json")
 
 
@@ -168,15 +172,27 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
                 if progress and spec.run_id in selected and spec.run_id not in processed:
                     progress(res)
         result = reduce(campaign, results, cfg, out_dir, processed)
-        write_outputs(result, skip=skip, progress=stage_progress)
+        # the rheology and the predictions come before the campaign writers: the KMZ
+        # and the report show them
         if "rheology" not in skip:
-            result.rheology = _rheology(out_dir, result, stage_progress, workers, scheduler)
+            result.rheology = _rheology(out_dir, result, stage_progress, workers, scheduler,
+                                        notify)
+        result.predictions = _predictions(result, stage_progress)
+        layers = ()
+        if result.predictions is not None and len(result.predictions):
+            layers = (predictions_kml_layer(result.predictions, result.classifier),)
+        write_outputs(result, skip=skip, progress=stage_progress, extra_layers=layers)
         if result.rheology is not None:
             write_rheology_table(out_dir / "rheology.csv", result.rheology)
         else:  # a rheology table of other curves would mislead: a skipped output is absent
             (out_dir / "rheology.csv").unlink(missing_ok=True)
+        if result.predictions is not None:
+            write_predictions_csv(out_dir / "predictions.csv", result.predictions)
+        else:
+            (out_dir / "predictions.csv").unlink(missing_ok=True)
         if "report" not in skip:
-            write_report(out_dir, result, progress=stage_progress)
+            write_report(out_dir, result, progress=stage_progress,
+                         extra_sections=_extra_sections(out_dir, result, notify))
         elif (out_dir / "report").is_dir():
             manifest_mod.guard_outside_campaign(out_dir / "report", campaign.root, "remove")
             shutil.rmtree(out_dir / "report")
@@ -199,8 +215,52 @@ def _curve_loader(out_dir: Path):
     return load
 
 
+def _predictions(result: CampaignResult, stage_progress):
+    """``predictions.csv`` (thesis 5.4.2.1, 7.2.2, 7.3.2) from the measured fits, the
+    representative curves and the rheology table when it was made; None without curves.
+    """
+    classifier = result.classifier
+    if classifier is None or not len(classifier) or "valid" not in classifier:
+        return None
+    hook = stage_progress or (lambda *a: None)
+    hook("predictions", 0, 1)
+    try:
+        calib = load_calibration(result.campaign.calibration)
+    except CalibrationError:
+        calib = None
+    table = predictions_table(classifier, result.rheology,
+                              result.statistics.representative_fits, calibration=calib)
+    hook("predictions", 1, 1)
+    return table
+
+
+def _extra_sections(out_dir: Path, result: CampaignResult, notify) -> list:
+    """Report sections of the other stages: the predictions for trains, and the friction
+    predicted from the spectral cameras when ``trispec-process spectra predict`` has
+    written it into OUT (its model file says which model and when)."""
+    sections = []
+    if result.predictions is not None and len(result.predictions):
+        sections.append(("Predictions for trains", predictions_html(result.predictions)))
+    csv_path, model_path = out_dir / "spectral_friction.csv", out_dir / "spectral_model.json"
+    if csv_path.is_file() and model_path.is_file():
+        import json
+
+        import pandas as pd
+
+        from .reports.spectral import spectral_html
+
+        try:
+            pred = pd.read_csv(csv_path, dtype={"run": str, "night": str})
+            doc = json.loads(model_path.read_text(encoding="utf-8"))
+            sections.append(("Friction from the spectral cameras",
+                             spectral_html(pred, doc.get("evaluation"), doc.get("provenance"))))
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            notify(f"{csv_path}: spectral predictions not shown in the report ({exc})")
+    return sections
+
+
 def _rheology(out_dir: Path, result: CampaignResult, stage_progress, workers: int = 1,
-              scheduler=None):
+              scheduler=None, notify=None):
     """Invert the friction model for the representative and the low curves.
 
     Returns the ``rheology.csv`` table (:func:`trispec.pipeline.rheology.rheology_table`;
@@ -229,8 +289,8 @@ def _rheology(out_dir: Path, result: CampaignResult, stage_progress, workers: in
         except Exception as exc:  # a lost worker or cluster: do the fits here instead
             if workers <= 1 and not scheduler:
                 raise
-            warnings.warn(f"rheology: parallel fits failed ({exc!r}); fitting serially",
-                          stacklevel=2)
+            (notify or warnings.warn)(f"rheology: parallel fits failed ({exc!r}); "
+                                      "fitting serially")
             table = rheology_table(classifier, load, calib, **kw)
     hook("rheology", 1, 1)
     return table

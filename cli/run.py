@@ -102,12 +102,17 @@ def run(campaign, out_dir, nights, workers, config_file, force, scheduler, clips
         for w in res.warnings:
             click.echo(f"WARNING {res.run_id}: {w}", err=True)
 
+    def warn(message):  # campaign-level warnings: quiet or not, like the run warnings
+        bar.clear()
+        click.echo(f"WARNING {message}", err=True)
+
     try:
         result = process_campaign(campaign, out_dir, cfg, nights=nights, workers=workers,
                                   progress=progress, skip=skip_set, force=force,
                                   scheduler=scheduler, stage_progress=bar,
                                   clip_mode="lossless" if clips_lossless or
-                                  clips_mode == "copy" else "overlay")
+                                  clips_mode == "copy" else "overlay",
+                                  notify=warn)
     except (CalibrationError, FileNotFoundError, ValueError) as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(2)

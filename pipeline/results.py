@@ -133,6 +133,8 @@ class CampaignResult:
         Per night (the report's night pages).
     rheology : pandas.DataFrame or None
         ``rheology.csv`` when the rheology stage ran.
+    predictions : pandas.DataFrame or None
+        ``predictions.csv`` (:func:`trispec.pipeline.predictions.predictions_table`).
     """
 
     campaign: Campaign
@@ -145,6 +147,7 @@ class CampaignResult:
     statistics: Statistics | None = None
     night_statistics: dict = dataclasses.field(default_factory=dict)
     rheology: pd.DataFrame | None = None
+    predictions: pd.DataFrame | None = None
 
     @property
     def failed(self) -> list:
