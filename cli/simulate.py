@@ -37,12 +37,21 @@ import click
               help="Recorder: true adcs.log rate [Hz] (999.5-1000.5; stamps exact).")
 @click.option("--gps-rate-hz", type=float, default=10.0, show_default=True,
               help="Recorder: wissel.gpslog rate [Hz].")
+@click.option("--spectral-video/--no-spectral-video", default=False, show_default=True,
+              help="Write the VIS and NIR (cameras 2 and 3) 16-bit segments.")
+@click.option("--spectral-scene", type=click.Choice(["pattern", "layers",
+                                                     "layers_no_information"]),
+              default="pattern", show_default=True,
+              help="What the spectral frames show: a plain pattern, the layer spectra of "
+                   "each cycle's friction class, or layer spectra unrelated to friction.")
+@click.option("--spectral-noise", type=click.FloatRange(0, 10), default=1.0,
+              show_default=True, help="Scale of the spectral sensor noise.")
 @click.option("-q", "--quiet", is_flag=True, help="Print only the result.")
 @click.option("--progress", "show_progress", is_flag=True,
               help="Show progress also when stderr is not a terminal.")
 def simulate(out, seed, nights, runs_per_night, duration_s, realities, video, step_s,
              slip_max_pct, train_speed_kmh, normal_force_n, adcs_rate_hz, gps_rate_hz,
-             quiet, show_progress):
+             spectral_video, spectral_scene, spectral_noise, quiet, show_progress):
     """Write a simulated raw campaign to OUT/campaign and its ground truth to OUT/truth."""
     import threading
 
@@ -54,7 +63,9 @@ def simulate(out, seed, nights, runs_per_night, duration_s, realities, video, st
             seed=seed, nights=nights, runs_per_night=runs_per_night, duration_s=duration_s,
             realities=realities, video=video, step_s=step_s, slip_max_pct=slip_max_pct,
             train_speed_kmh=train_speed_kmh, normal_force_n=normal_force_n,
-            adcs_rate_hz=adcs_rate_hz, gps_rate_hz=gps_rate_hz)
+            adcs_rate_hz=adcs_rate_hz, gps_rate_hz=gps_rate_hz,
+            spectral_video=spectral_video or spectral_scene != "pattern",
+            spectral_scene=spectral_scene, spectral_noise=spectral_noise)
     except SimConfigError as exc:
         raise click.UsageError(str(exc)) from None
     total = nights * runs_per_night

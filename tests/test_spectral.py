@@ -362,3 +362,21 @@ def test_train_without_spectral_video_is_a_clear_error(e2e, tmp_path):
     r = CliRunner().invoke(cli, ["spectra", "train", str(camp), str(e2e["out"]), "-o",
                                  str(camp / "m.json")])
     assert r.exit_code == 2 and "inside the campaign" in r.output
+
+
+def test_simulate_cli_writes_spectral_scenes(tmp_path):
+    from click.testing import CliRunner
+
+    from trispec.cli import cli
+
+    out = tmp_path / "sim"
+    res = CliRunner().invoke(cli, ["simulate", str(out), "--nights", "1", "--runs-per-night",
+                                   "1", "--duration-s", "12", "--no-video", "--realities",
+                                   "none", "--spectral-scene", "layers_no_information", "-q"])
+    assert res.exit_code == 0, res.output
+    run = next((out / "campaign").glob("*/*/adcs.log")).parent
+    assert list((run / "2").glob("*.avi")) and list((run / "3").glob("*.avi"))
+    import json
+
+    assert json.loads((out / "truth" / "config.json").read_text())["config"]["spectral_scene"] == \
+        "layers_no_information"
