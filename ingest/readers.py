@@ -27,12 +27,38 @@ What the reader does with imperfect lines (part C of the contract)
   ``2008-02-30`` into March).
 * A last line without line terminator was cut by a power loss: it is refused as
   ``truncated`` even if it happens to parse.
+* An integer field may carry a ``-`` sign, not a ``+`` (Arrow's integer parser refuses
+  it: such a line is refused as ``value``); counters carry no sign at all.
 * Time stamps are returned in file order; sorting, duplicate stamps and gaps are the
   synchroniser's business (``trispec.pipeline.sync``).
+* :attr:`BadLines.examples` are the first 20 refused lines by line number.
 
-Speed: the file is read in large blocks; each block becomes one Arrow string array
-(zero copy over the bytes), split and converted by Arrow compute kernels.  There is no
-Python loop over lines.
+Speed: two paths, one result
+----------------------------
+The file is read in blocks of ``block_bytes`` cut at line ends.  A block is first
+parsed by the *fast path* (:func:`_fast_block`): pyarrow's multi-threaded CSV reader
+splits it into columns (floats parsed natively, stamps and integers as strings), the
+stamps are converted by Arrow's ISO-8601 parser and checked in fixed byte places
+(:func:`decode_stamps`), the integers by Arrow's number parser.  The
+fast path accepts a block only when *every* line of it would be accepted by the
+line-exact path with the same values: any line it cannot vouch for (a refused line,
+a comment, an empty line, a lone CR, a field it would not parse exactly as the
+line-exact path) makes it give the block up.  Such a block is cut into sub-blocks of
+``_SUB_BLOCK_BYTES``; each is tried fast again, and the ones that hold a bad line go
+through the *line-exact path* (:func:`_parse_block`: each line an Arrow string, split
+and checked by Arrow kernels), which refuses and counts the bad lines.  So the bad
+lines, their counts, reasons and line numbers, and every accepted value are those of
+the line-exact path whatever the block sizes (``tests/test_fast_readers.py`` compares
+both paths on simulated and fuzzed logs).  A power-cut last line always takes the
+line-exact path, on its own.  There is no Python loop over lines.
+
+Where a new per-line check goes: into the line-exact path, which refuses and counts
+(:func:`_parse_values` for a rule on one field, e.g. a value kind whose negative values
+are ``range``; :func:`_parse_block` for a rule across fields, like the GPS rule), *and*
+as a "give the block up" condition into :func:`_fast_block` (the fast path must never
+accept a line the line-exact path refuses); ``tests/test_fast_readers.py`` then checks
+that the two agree.  Checks across lines (stamps running backwards) belong to
+``trispec.pipeline.sync``, which sees the stamps in file order.
 """
 
 from __future__ import annotations
@@ -44,6 +70,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
+import pyarrow.csv as pacsv
 
 from .errors import FileProblem
 
@@ -72,9 +99,11 @@ LOG_FILES: dict[str, str] = {
 
 _UTC_RE = r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(\.\d{1,9})?Z$"
 _FLOAT_RE = r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$"
-_INT_RE = r"^[+-]?\d+$"
+_INT_RE = r"^-?\d+$"  # no "+": Arrow's integer parser refuses it
 _UINT_RE = r"^\d+$"
 _BLOCK_BYTES = 32 * 1024 * 1024
+#: Size of the sub-blocks a block that holds a bad line is cut into (see the module docstring).
+_SUB_BLOCK_BYTES = 256 * 1024
 _MAX_EXAMPLES = 20
 
 
@@ -109,15 +138,20 @@ class BadLines:
     examples: list = dataclasses.field(default_factory=list)
 
     def add(self, line_numbers: np.ndarray, reason: str, texts) -> None:
-        """Count refused lines of one reason; keep the first ones as examples."""
+        """Count refused lines of one reason; keep the first ones (by line) as examples.
+
+        The examples are the first 20 refused lines of the file by line number, whatever
+        the order and the blocks in which the lines were refused.
+        """
         n = int(len(line_numbers))
         if n == 0:
             return
         self.count += n
         self.by_reason[reason] = self.by_reason.get(reason, 0) + n
-        room = _MAX_EXAMPLES - len(self.examples)
-        for ln, tx in zip(line_numbers[:room].tolist(), list(texts[:room]), strict=False):
-            self.examples.append((int(ln), reason, str(tx)[:80]))
+        new = [(int(ln), reason, str(tx)[:80]) for ln, tx in
+               zip(line_numbers[:_MAX_EXAMPLES].tolist(), list(texts[:_MAX_EXAMPLES]),
+                   strict=False)]
+        self.examples = sorted(self.examples + new)[:_MAX_EXAMPLES]
 
     def summary(self) -> str:
         """One line: count, reasons and the first refused line."""
@@ -272,7 +306,156 @@ def _header_positions(path, header_line: str, kind: str) -> tuple[int, list[int]
     return len(names), [names.index(c) for c in expected]
 
 
-def read_log(path: str | os.PathLike, kind: str, *, block_bytes: int = _BLOCK_BYTES) -> LogTable:
+def _string_parts(arr: pa.Array) -> tuple[np.ndarray, np.ndarray]:
+    """(offsets int64, data uint8) of an Arrow string array, zero copy where possible."""
+    bufs = arr.buffers()
+    wide = pa.types.is_large_string(arr.type)
+    itemsize = 8 if wide else 4
+    off = np.frombuffer(bufs[1], dtype=np.int64 if wide else np.int32, count=len(arr) + 1,
+                        offset=arr.offset * itemsize).astype(np.int64)
+    data = (np.frombuffer(bufs[2], dtype=np.uint8) if bufs[2] is not None
+            else np.zeros(0, np.uint8))
+    return off, data
+
+
+#: Lengths a stamp may have: ``YYYY-MM-DDTHH:MM:SSZ`` and with 1 to 9 fraction digits.
+_STAMP_LENGTHS = (20, 30)
+_NS_MIN = (np.datetime64(f"{UTC_YEARS[0]}-01-01", "ns").astype(np.int64))
+_NS_END = (np.datetime64(f"{UTC_YEARS[1] + 1}-01-01", "ns").astype(np.int64))
+
+
+def decode_stamps(utc: pa.Array) -> tuple[np.ndarray, np.ndarray] | None:
+    """Check and convert the stamps of a clean block, vectorised; None if any is bad.
+
+    The stamp decoder of the fast path.  Arrow's ISO-8601 timestamp parser converts
+    (it checks every digit and separator, refuses impossible dates such as
+    ``2008-02-30``, hour 24, minute or second 60, and more than nine fraction digits);
+    what it accepts besides the contract's ``YYYY-MM-DDTHH:MM:SS[.f]Z`` (a space for
+    the ``T``, zone offsets, minutes without seconds, a dot without digits) is refused
+    by the bytes in fixed places: length 20 or 22-30, ``T`` at 10, ``Z`` at 19 (length
+    20) or ``.`` at 19, ``Z`` last; the years outside :data:`UTC_YEARS` by the value.
+    This is the rule set of the line-exact path (:data:`_UTC_RE`, :func:`_calendar_ok`,
+    ``strptime``); ``tests/test_fast_readers.py`` compares the two on fuzzed stamps.
+
+    Parameters
+    ----------
+    utc : pyarrow.StringArray or LargeStringArray
+        The stamp fields.
+
+    Returns
+    -------
+    ndarray of int64 or None
+        UTC [ns since 1970-01-01T00:00:00Z], or None when a stamp is refused.
+    """
+    n = len(utc)
+    if n == 0:
+        return np.zeros(0, np.int64)
+    if utc.null_count:
+        return None
+    try:
+        ns = pc.cast(utc, pa.timestamp("ns", "UTC")).cast(pa.int64()).to_numpy(
+            zero_copy_only=False)
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        return None
+    off, data = _string_parts(utc)
+    length = np.diff(off)
+    if length.min() < _STAMP_LENGTHS[0] or length.max() > _STAMP_LENGTHS[1]:
+        return None
+    start = off[:-1]
+    b19 = data[start + 19]
+    ok = ((data[start + 10] == ord("T")) & (data[off[1:] - 1] == ord("Z"))
+          & np.where(length == 20, True, (b19 == ord(".")) & (length >= 22))
+          & (ns >= _NS_MIN) & (ns < _NS_END))
+    return ns if ok.all() else None
+
+
+def _fast_block(data: bytes, a: int, b: int, kind: str, n_fields: int, positions: list[int]):
+    """The fast path over the whole lines ``data[a:b]``: (utc_ns, values, n_lines), or None.
+
+    None means "give the block up": some line of it is not one the line-exact path
+    (:func:`_parse_block`) accepts with exactly these values.  The conditions, each
+    the line-exact path's refusal or a difference between the two parsers:
+
+    * the CSV reader fails (a line with the wrong number of fields, bytes that are not
+      UTF-8, a field it cannot convert), or yields another number of rows than the
+      block has lines (a CR that is not part of a CRLF ends a CSV row);
+    * a space anywhere (the CSV reader trims spaces around numbers, the line-exact
+      path refuses them);
+    * a stamp refused by :func:`decode_stamps` (an empty line or a comment too);
+    * a float that is not finite (for finite numbers without spaces Arrow's parser
+      accepts a subset of :data:`_FLOAT_RE`, checked by ``tests/test_fast_readers.py``);
+      an empty float field outside ``float_or_empty`` columns;
+    * an integer field Arrow cannot parse (it refuses a ``+`` sign and, for the
+      ``uint32`` counters, any sign), longer than 18 characters, or a counter beyond
+      32 bits;
+    * a GPS line with empty RD fields and a fix.
+
+    ``data[a:b]`` holds whole lines only, each ending in LF (CRLF allowed).
+    """
+    if data.find(b" ", a, b) >= 0:
+        return None
+    names = [f"f{i}" for i in range(n_fields)]
+    spec = LOG_COLUMNS[kind]
+    wanted = [names[p] for p in positions]
+    types = {wanted[0]: pa.string()}
+    for (_, vkind), name in zip(spec, wanted[1:], strict=True):
+        types[name] = pa.float64() if vkind == "float" else pa.string()
+    try:
+        tab = pacsv.read_csv(
+            pa.BufferReader(pa.py_buffer(data).slice(a, b - a)),
+            read_options=pacsv.ReadOptions(column_names=names),
+            parse_options=pacsv.ParseOptions(delimiter="\t", quote_char=False,
+                                             ignore_empty_lines=False),
+            convert_options=pacsv.ConvertOptions(
+                column_types=types, include_columns=wanted, strings_can_be_null=False,
+                null_values=[], quoted_strings_can_be_null=False))
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError, pa.ArrowTypeError):
+        return None
+    n = tab.num_rows
+    if data.find(b"\r", a, b) >= 0 and n != int(np.count_nonzero(
+            np.frombuffer(data, np.uint8, count=b - a, offset=a) == 10)):
+        return None
+    stamp_parts = []
+    for chunk in tab.column(0).chunks:
+        ns = decode_stamps(chunk)
+        if ns is None:
+            return None
+        stamp_parts.append(ns)
+    utc_ns = np.concatenate(stamp_parts) if stamp_parts else np.zeros(0, np.int64)
+    cols = {}
+    for (name, vkind), column in zip(spec, tab.columns[1:], strict=True):
+        try:
+            if vkind == "float":
+                vals = column.to_numpy()
+                if not np.isfinite(vals).all():
+                    return None
+            elif vkind == "float_or_empty":
+                empty = pc.equal(pc.utf8_length(column), 0)
+                vals = pc.cast(pc.if_else(empty, "nan", column), pa.float64()).to_numpy()
+                if not (np.isfinite(vals) | empty.to_numpy()).all():
+                    return None
+            else:
+                if n and pc.max(pc.utf8_length(column)).as_py() > 18:
+                    return None
+                if vkind == "uint32":
+                    raw = pc.cast(column, pa.uint64()).to_numpy()
+                    if n and int(raw.max()) > 0xFFFFFFFF:
+                        return None
+                    vals = raw.astype(np.int64)
+                else:
+                    vals = pc.cast(column, pa.int64()).to_numpy()
+        except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+            return None
+        cols[name] = vals
+    if kind == "gps" and n:
+        empty = np.isnan(cols["rd_x_m"]) | np.isnan(cols["rd_y_m"])
+        if (empty & (cols["fix"] > 0)).any():
+            return None
+    return utc_ns, cols, n
+
+
+def read_log(path: str | os.PathLike, kind: str, *, block_bytes: int = _BLOCK_BYTES,
+             fast: bool = True) -> LogTable:
     """Read one TriSpec ASCII log.
 
     Parameters
@@ -283,6 +466,9 @@ def read_log(path: str | os.PathLike, kind: str, *, block_bytes: int = _BLOCK_BY
         Which column table of :data:`LOG_COLUMNS` applies.
     block_bytes : int, optional
         Size of the blocks the file is read in (memory bound of the text stage).
+    fast : bool, optional
+        Try the fast path on each block (default).  ``False`` reads every line by the
+        line-exact path: the same result, slower (the reference of the tests).
 
     Returns
     -------
@@ -302,56 +488,111 @@ def read_log(path: str | os.PathLike, kind: str, *, block_bytes: int = _BLOCK_BY
     if not path.is_file():
         raise MissingLogError(path, None, "file not found")
     spec = LOG_COLUMNS[kind]
-    n_fields = 1 + len(spec)
-    positions = list(range(n_fields))
-    has_header = False
-    bad = BadLines()
-    utc_parts, line_parts = [], []
-    val_parts: dict[str, list] = {c: [] for c, _ in spec}
-    line_offset = 0  # number of lines before the current block
+    state = _ReadState(path, kind, 1 + len(spec), fast)
     carry = b""
-    size = path.stat().st_size
-    ends_with_newline = True
     with open(path, "rb") as fh:
-        if size:
-            fh.seek(size - 1)
-            ends_with_newline = fh.read(1) == b"\n"
-            fh.seek(0)
-        first_block = True
         while True:
             chunk = fh.read(block_bytes)
             at_end = len(chunk) < block_bytes
-            data = carry + chunk
+            data = carry + chunk if carry else chunk
             if not data:
                 break
+            cut = data.rfind(b"\n")
+            if not at_end and cut < 0:
+                carry = data
+                continue
+            if state.line_offset == 0:
+                state.header(data)
+            state.lines(data, 0, cut + 1)
+            carry = data[cut + 1:]
+            del data, chunk
             if at_end:
-                block, carry = data, b""
-            else:
-                cut = data.rfind(b"\n")
-                if cut < 0:
-                    carry = data
-                    continue
-                block, carry = data[:cut + 1], data[cut + 1:]
-            lines, n = _lines_array(block)
-            line_no = np.arange(line_offset + 1, line_offset + n + 1)
-            if first_block and n:
-                first = lines[0].as_py()
-                if first.startswith("#"):
-                    has_header = True
-                    n_fields, positions = _header_positions(path, first, kind)
-                first_block = False
-            line_offset += n
-            _parse_block(path, lines, line_no, kind, n_fields, positions, has_header,
-                         at_end and not ends_with_newline and not carry,
-                         bad, utc_parts, line_parts, val_parts)
-            if at_end and not carry:
+                if carry:   # the last line has no terminator: cut by a power loss
+                    state.exact(carry, last_is_truncated=True)
                 break
-    n_lines = line_offset
     pa.default_memory_pool().release_unused()  # give the text buffers back at once
-    utc_ns = np.concatenate(utc_parts) if utc_parts else np.zeros(0, np.int64)
-    values = {c: (np.concatenate(v) if v else np.zeros(0)) for c, v in val_parts.items()}
-    lines_acc = np.concatenate(line_parts) if line_parts else np.zeros(0, np.int64)
-    return LogTable(path, kind, utc_ns, values, lines_acc, n_lines, has_header, bad)
+    return state.table()
+
+
+class _ReadState:
+    """Accumulators of :func:`read_log` over the blocks of one file."""
+
+    def __init__(self, path: Path, kind: str, n_fields: int, fast: bool):
+        self.path, self.kind, self.fast = path, kind, fast
+        self.n_fields, self.positions = n_fields, list(range(n_fields))
+        self.has_header = False
+        self.bad = BadLines()
+        self.utc_parts, self.line_parts = [], []
+        self.val_parts: dict[str, list] = {c: [] for c, _ in LOG_COLUMNS[kind]}
+        self.line_offset = 0   # lines before the current block
+
+    def header(self, data: bytes) -> None:
+        """Take the header (a first line starting with ``#``) from the file's start."""
+        nl = data.find(b"\n")
+        first = data if nl < 0 else data[:nl]
+        if not first.startswith(b"#"):
+            return
+        text = _lines_array(first)[0][0].as_py()   # as the line-exact path sees it
+        self.has_header = True
+        self.n_fields, self.positions = _header_positions(self.path, text, self.kind)
+
+    def lines(self, data: bytes, a: int, b: int) -> None:
+        """The whole lines ``data[a:b]`` (each ending in LF): fast where clean, else exact."""
+        if b <= a:
+            return
+        if self.line_offset == 0 and self.has_header:
+            nl = data.find(b"\n", a, b)
+            self.exact(data[a:nl + 1])       # the header line: counted, not data
+            a = nl + 1
+            if b <= a:
+                return
+        if self.fast and self._try_fast(data, a, b):
+            return
+        if not self.fast or b - a <= _SUB_BLOCK_BYTES:
+            self.exact(data[a:b])
+            return
+        start = a
+        while start < b:   # one iteration per sub-block, not per line
+            end = data.rfind(b"\n", start, min(start + _SUB_BLOCK_BYTES, b)) + 1
+            if end <= start:
+                end = data.find(b"\n", start + _SUB_BLOCK_BYTES, b) + 1 or b
+            if not self._try_fast(data, start, end):
+                self.exact(data[start:end])
+            start = end
+
+    def _try_fast(self, data: bytes, a: int, b: int) -> bool:
+        res = _fast_block(data, a, b, self.kind, self.n_fields, self.positions)
+        if res is None:
+            return False
+        utc_ns, cols, n = res
+        self.utc_parts.append(utc_ns)
+        self.line_parts.append(np.arange(self.line_offset + 1, self.line_offset + n + 1))
+        for name, vals in cols.items():
+            self.val_parts[name].append(vals)
+        self.line_offset += n
+        return True
+
+    def exact(self, block: bytes, last_is_truncated: bool = False) -> None:
+        """The line-exact path over ``block`` (:func:`_parse_block`)."""
+        lines, n = _lines_array(block)
+        line_no = np.arange(self.line_offset + 1, self.line_offset + n + 1)
+        self.line_offset += n
+        _parse_block(self.path, lines, line_no, self.kind, self.n_fields, self.positions,
+                     self.has_header, last_is_truncated, self.bad, self.utc_parts,
+                     self.line_parts, self.val_parts)
+
+    def table(self) -> LogTable:
+        """The accepted rows; each column's parts are freed once joined (memory)."""
+        def join(parts, dtype):
+            out = np.concatenate(parts) if parts else np.zeros(0, dtype)
+            parts.clear()
+            return out
+
+        utc_ns = join(self.utc_parts, np.int64)
+        values = {c: join(v, np.float64) for c, v in self.val_parts.items()}
+        lines = join(self.line_parts, np.int64)
+        return LogTable(self.path, self.kind, utc_ns, values, lines, self.line_offset,
+                        self.has_header, self.bad)
 
 
 def _parse_block(path, lines, line_no, kind, n_fields, positions, has_header,

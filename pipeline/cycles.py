@@ -113,12 +113,19 @@ class _Excursion:
 
 
 def _line_zero(tt: np.ndarray, ss: np.ndarray) -> tuple[float, float]:
-    """Zero crossing and slope of the least-squares line through (tt, ss)."""
-    A = np.vstack([tt - tt.mean(), np.ones_like(tt)]).T
-    slope, icept = np.linalg.lstsq(A, ss, rcond=None)[0]
-    if slope == 0:
+    """Zero crossing and slope of the least-squares line through (tt, ss).
+
+    In closed form: about the mean time the two columns of the design matrix are
+    orthogonal, so the intercept is the mean of ``ss`` and the slope
+    ``sum(dt ss) / sum(dt^2)`` (what ``lstsq`` gives, without its SVD).
+    """
+    t_mean = float(tt.mean())
+    dt = tt - t_mean
+    den = float(dt @ dt)
+    slope = float(dt @ ss) / den if den > 0 else 0.0
+    if slope == 0 or not np.isfinite(slope):
         return np.nan, 0.0
-    return float(tt.mean() - icept / slope), float(slope)
+    return t_mean - float(ss.mean()) / slope, slope
 
 
 def _flank_zero(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float) -> float:
@@ -253,7 +260,8 @@ def fx_zero_drift(run: SyncedRun, pairs, wheel_down: np.ndarray, cfg: Config) ->
     """
     n = len(run)
     w = max(1, int(round(cfg.zero_window_s * cfg.fs_hz)))
-    cs = np.concatenate([[0.0], np.cumsum(np.nan_to_num(run.fx_unfiltered_n))])
+    cs = np.concatenate([[0.0], np.cumsum(np.nan_to_num(run.fx_unfiltered_n),
+                                          dtype=np.float64)])
     pts, vals = [], []
     for p, q in pairs:  # one per cycle
         if p is None or q is None or not np.isfinite(p.zero_out):
@@ -416,7 +424,7 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
         with np.errstate(invalid="ignore", divide="ignore"):
             cof_all = (fx[sl] - fx_zero[sl]) / run.fz_n[sl]
             cof_unf = (run.fx_unfiltered_n[sl] - fx_zero[sl]) / run.fz_n[sl]
-        slip_all = run.slip_pct[sl]
+        slip_all = run.slip_pct[sl].astype(np.float64)   # float32 on the grid
         slip_rec = np.where(rec, slip_all, np.nan)  # what the checks read
         if p is not None:
             mid_i = int(round(middle)) if np.isfinite(middle) else p.b
@@ -479,6 +487,7 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
             c.row["valid"] = False
             c.row["reject_reason"] = ";".join(c.reasons)
 
+    _add_wgs84([c.row for c in cycles])
     for k, b in enumerate(cycles):          # the three cycles before each (a 6 s cycle
         if not np.isfinite(b.start):        # cannot reach further back)
             continue
@@ -489,6 +498,17 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
     return CycleCut(cycles, fx_zero, wheel_down)
 
 
+
+
+def _add_wgs84(rows: list) -> None:
+    """``lat``/``lon`` of the rows from their RD position: one pyproj call for the run."""
+    have = [r for r in rows if np.isfinite(r["rd_x_m"])]
+    if not have:
+        return
+    lat, lon = rd_to_wgs84(np.array([r["rd_x_m"] for r in have]),
+                           np.array([r["rd_y_m"] for r in have]))
+    for r, la, lo in zip(have, lat.tolist(), lon.tolist(), strict=True):  # per cycle
+        r["lat"], r["lon"] = float(la), float(lo)
 
 
 def _iso(ns: int) -> str:
@@ -504,8 +524,7 @@ def _row(run: SyncedRun, cfg, seq, lo, hi, start, stop, slip_max, cof_half, reas
     i1 = int(np.clip(round(t_stop), 0, len(run) - 1))
     d0, d1 = run.distance_m[i0], run.distance_m[i1]
     x, y, src = run.position.at(d0)
-    lat, lon = rd_to_wgs84(x, y) if np.isfinite(x[0]) else (np.array([np.nan]),
-                                                            np.array([np.nan]))
+    lat = lon = np.array([np.nan])   # from RD by _add_wgs84, for all cycles at once
     row = {
         "curve_id": f"{run.spec.night}/{run.spec.run}/{seq:04d}",
         "night": run.spec.night,

@@ -8,6 +8,7 @@ the other runs of the campaign still finish.  It is what the executor
 
 from __future__ import annotations
 
+import ctypes
 import os
 import traceback
 from pathlib import Path
@@ -81,6 +82,27 @@ def read_run_logs(spec: RunSpec, cfg: Config) -> tuple[dict, dict]:
     return logs, issues
 
 
+def release_free_memory() -> None:
+    """Give the C heap's free pages back to the system (glibc ``malloc_trim``).
+
+    Arrays below glibc's (dynamic) ``mmap`` threshold are freed into a fragmented heap
+    that glibc keeps: after the sync of a 1 h run ~240 MB of resident memory was such
+    freed heap (measured), which the later stages (pictures, clips, MCAP) would carry.
+    A no-op where there is no glibc.
+    """
+    global _MALLOC_TRIM
+    if _MALLOC_TRIM is None:
+        try:
+            _MALLOC_TRIM = ctypes.CDLL("libc.so.6").malloc_trim
+        except (OSError, AttributeError):
+            _MALLOC_TRIM = False
+    if _MALLOC_TRIM:
+        _MALLOC_TRIM(0)
+
+
+_MALLOC_TRIM = None
+
+
 def _run_toml(spec: RunSpec) -> dict:
     if spec.run_toml is None:
         return {}
@@ -107,15 +129,22 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.metadata["run_toml"] = meta
         logs, issues = read_run_logs(spec, cfg)
         res.log_issues = issues
-        synced = synchronise(spec, logs, calib, cfg)
+        release_free_memory()
+        # the force, counter and tacho logs are given up to synchronise (memory: it frees
+        # each one as soon as it is on the grid)
+        synced = synchronise(spec, logs, calib, cfg, release=True)
         res.notes = list(synced.notes)
+        gps = logs.get("gps")
+        del logs
+        release_free_memory()
         cut = cut_cycles(synced, cfg)
         cycles = cut.cycles
-        res.signals = export_signals(synced, cut, logs.get("gps"), cfg)
-        del logs
+        res.signals = export_signals(synced, cut, gps, cfg)
+        time_base = synced.time_base
+        del synced, cut, gps
         _fit(cycles, cfg)
-        res.time_base = {k: tb.as_dict() for k, tb in synced.time_base.items()}
-        res.warnings = run_warnings([c.row for c in cycles], synced.time_base)
+        res.time_base = {k: tb.as_dict() for k, tb in time_base.items()}
+        res.warnings = run_warnings([c.row for c in cycles], time_base)
         if isinstance(meta, dict) and meta.get("_error"):
             res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
         step = max(1, int(cfg.tsv_decimation))
@@ -142,15 +171,20 @@ def export_signals(synced, cut, gps, cfg: Config) -> dict:
     """Decimated synchronised signals for the exports (see :class:`RunResult`)."""
     step = max(1, int(round(cfg.fs_hz / cfg.signals_hz)))
     idx = np.arange(0, len(synced), step)
-    fx = synced.fx_n - cut.fx_zero_n
-    down = cut.wheel_down
+    # only at the exported samples (not over the whole grid); float64 as before
+    fx = synced.fx_n[idx] - cut.fx_zero_n[idx]
+    fz = synced.fz_n[idx].astype(np.float64)
+    down = cut.wheel_down[idx]
     with np.errstate(invalid="ignore", divide="ignore"):
-        cof = np.where(down, fx / synced.fz_n, np.nan)
-    sig = {"utc_ns": synced.utc_ns(idx), "v_train_ms": synced.v_train_ms[idx],
-           "v_wheel_ms": synced.v_wheel_ms[idx], "v_cor_ms": synced.v_cor_ms[idx],
-           "slip_pct": synced.slip_pct[idx], "fx_n": fx[idx], "fy_n": synced.fy_n[idx],
-           "fz_n": synced.fz_n[idx], "cof": cof[idx], "distance_m": synced.distance_m[idx],
-           "wheel_down": down[idx]}
+        cof = np.where(down, fx / fz, np.nan)
+    def f64(a):
+        return a.astype(np.float64)
+
+    sig = {"utc_ns": synced.utc_ns(idx), "v_train_ms": f64(synced.v_train_ms[idx]),
+           "v_wheel_ms": f64(synced.v_wheel_ms[idx]), "v_cor_ms": f64(synced.v_cor_ms[idx]),
+           "slip_pct": f64(synced.slip_pct[idx]), "fx_n": fx, "fy_n": f64(synced.fy_n[idx]),
+           "fz_n": fz, "cof": cof, "distance_m": synced.distance_m[idx],
+           "wheel_down": down}
     if gps is not None and len(gps):
         ok = (gps.values["fix"] > 0) & np.isfinite(gps.values["rd_x_m"])
         lat, lon = rd_to_wgs84(gps.values["rd_x_m"][ok], gps.values["rd_y_m"][ok])

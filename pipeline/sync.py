@@ -77,7 +77,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.ndimage import median_filter
-from scipy.signal import savgol_filter
+from scipy.signal import oaconvolve, savgol_coeffs, savgol_filter
 
 from ..ingest.calibration import Calibration
 from ..ingest.campaign import RunSpec
@@ -128,6 +128,10 @@ class Position:
 @dataclasses.dataclass
 class SyncedRun:
     """All signals of one run on the common time base (SI units).
+
+    The grid signals are float32 (forces, speeds, slip: seven significant digits, far
+    below their noise; half the memory of a long run), the distance float64 (0.01 m at
+    100 km needs it).  Sums over them are taken in float64.
 
     Attributes
     ----------
@@ -529,19 +533,20 @@ def _robust_size(x: np.ndarray) -> float:
 
 
 def _group_robust_size(x: np.ndarray, group: np.ndarray, n_groups: int):
-    """Per group: 1.4826 x median |x| over the finite values, and their number."""
+    """Per group: 1.4826 x median |x| over the finite values, and their number.
+
+    One stable sort by group (the groups come in runs: cheap), then a median per group
+    (a loop over the decision units, not over samples).
+    """
     ok = np.isfinite(x)
     g, v = group[ok], np.abs(x[ok])
     count = np.bincount(g, minlength=n_groups)
     med = np.full(n_groups, np.nan)
     if len(v):
-        order = np.lexsort((v, g))
-        first = np.concatenate([[0], np.cumsum(count)[:-1]])
-        has = count > 0
-        lo = first[has] + (count[has] - 1) // 2
-        hi = first[has] + count[has] // 2
-        vs = v[order]
-        med[has] = 1.4826 * 0.5 * (vs[lo] + vs[hi])
+        vs = v[np.argsort(g, kind="stable")]
+        ends = np.cumsum(count)
+        for j in np.flatnonzero(count):   # one median per decision unit
+            med[j] = 1.4826 * np.median(vs[ends[j] - count[j]:ends[j]])
     return med, count
 
 
@@ -760,14 +765,24 @@ def _note_outliers(tb: TimeBase, notes: list) -> None:
 
 
 def _gap_mask(grid_ns: np.ndarray, stamps_ns: np.ndarray, max_gap_ns: float) -> np.ndarray:
-    """Grid samples lying in a gap of the stamps longer than ``max_gap_ns``."""
+    """Grid samples lying in a gap of the stamps longer than ``max_gap_ns``.
+
+    Also every grid sample before the first or from the last stamp on (outside the
+    log's record).  Found from the gaps themselves (few), not per grid sample.
+    """
+    n = len(grid_ns)
     if len(stamps_ns) < 2:
-        return np.ones(len(grid_ns), bool)
-    i = np.searchsorted(stamps_ns, grid_ns, side="right")
-    inside = (i > 0) & (i < len(stamps_ns))
-    ic = np.clip(i, 1, len(stamps_ns) - 1)
-    span = stamps_ns[ic] - stamps_ns[ic - 1]
-    return ~inside | (span > max_gap_ns)
+        return np.ones(n, bool)
+    wide = np.flatnonzero(np.diff(stamps_ns) > max_gap_ns)
+    # grid samples in [stamps[j], stamps[j+1]) of each wide step j, and outside the record
+    lo = np.searchsorted(grid_ns, np.concatenate([stamps_ns[wide], stamps_ns[-1:]]), "left")
+    hi = np.concatenate([np.searchsorted(grid_ns, stamps_ns[wide + 1], "left"), [n]])
+    edge = np.zeros(n + 1, np.int32)
+    np.add.at(edge, lo, 1)
+    np.add.at(edge, hi, -1)
+    out = np.cumsum(edge[:n]) > 0
+    out[:np.searchsorted(grid_ns, stamps_ns[0], "left")] = True
+    return out
 
 
 def unwrap_counter(t_ns: np.ndarray, counts: np.ndarray, m_per_pulse: float,
@@ -814,14 +829,46 @@ def unwrap_counter(t_ns: np.ndarray, counts: np.ndarray, m_per_pulse: float,
     return t, counts_unwrapped
 
 
-def _savgol(x: np.ndarray, window_s: float, polyorder: int, fs: float, deriv: int = 0):
+#: Samples per chunk of the FFT convolution of :func:`_savgol` (memory bound).
+_FILTER_CHUNK = 1 << 18
+
+
+def _savgol(x: np.ndarray, window_s: float, polyorder: int, fs: float, deriv: int = 0,
+            dtype=np.float64):
+    """Savitzky-Golay filter of ``scipy.signal.savgol_filter`` (``mode="interp"``), fast.
+
+    The interior is one overlap-add FFT convolution with the filter's coefficients
+    (``scipy.signal.oaconvolve``; 2-3 times faster than the direct convolution over a
+    101-sample window, equal to it to ~1e-15 of the signal's size), the first and last
+    half windows are ``savgol_filter``'s own polynomial fit over the end windows.
+    ``dtype=np.float32`` filters in single precision (the forces: 7 significant digits
+    against a noise of percents; half the memory and time).
+    """
     n = int(round(window_s * fs)) | 1
     n = max(n, polyorder + 2 | 1)
     if len(x) < n:
         if deriv:
-            return np.gradient(x) * fs
-        return x.copy()
-    return savgol_filter(x, n, polyorder, deriv=deriv, delta=1.0 / fs, mode="interp")
+            return (np.gradient(x) * fs).astype(dtype, copy=False)
+        return x.astype(dtype, copy=True)
+    if len(x) < 4 * n:
+        return savgol_filter(x, n, polyorder, deriv=deriv, delta=1.0 / fs,
+                             mode="interp").astype(dtype, copy=False)
+    coeffs = savgol_coeffs(n, polyorder, deriv=deriv, delta=1.0 / fs).astype(dtype)
+    # a derivative ignores a constant: subtract one (a count of 4e9 pulses) for precision
+    x0 = x[0] if deriv else 0.0
+    h = n // 2
+    out = np.empty(len(x), dtype)
+    for a in range(0, len(x), _FILTER_CHUNK):   # bounded memory: chunks of 256 k samples
+        lo, hi = max(a - h, 0), min(a + _FILTER_CHUNK + h, len(x))
+        seg = oaconvolve((x[lo:hi] - x0).astype(dtype, copy=False), coeffs, mode="same")
+        out[a:a + _FILTER_CHUNK] = seg[a - lo:a - lo + min(_FILTER_CHUNK, len(x) - a)]
+    for sl in (slice(0, n), slice(len(x) - n, len(x))):   # the two ends
+        end = savgol_filter(x[sl], n, polyorder, deriv=deriv, delta=1.0 / fs, mode="interp")
+        if sl.start == 0:
+            out[:h] = end[:h]
+        else:
+            out[-h:] = end[-h:]
+    return out
 
 
 def counter_speed(grid_ns, t_ns, unwrapped, m_per_pulse, cfg: Config, windows_s=None):
@@ -861,13 +908,17 @@ def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int
     if len(x) < size:
         return x, 0
     med = median_filter(x, size=size, mode="nearest")
-    dev = x - med
-    mad = np.median(np.abs(dev)) * 1.4826
+    dev = np.subtract(x, med)
+    np.abs(dev, out=dev)            # in place: signal-long arrays fewer (memory)
+    mad = np.median(dev, overwrite_input=True) * 1.4826    # (dev is reordered)
     if mad == 0:
         return x, 0
-    spike = np.abs(dev) > threshold * mad
-    out = np.where(spike, med, x)
-    return out, int(spike.sum())
+    np.subtract(x, med, out=dev)
+    np.abs(dev, out=dev)
+    spike = dev > threshold * mad
+    del dev
+    np.copyto(med, x, where=~spike)     # med becomes the output: x except at the spikes
+    return med, int(spike.sum())
 
 
 def _runs_of(mask: np.ndarray, min_len: int) -> np.ndarray:
@@ -974,8 +1025,40 @@ def _drop_absurd_volts(adcs: LogTable, cfg: Config, notes: list) -> LogTable:
                       "(max_abs_voltage_v; the amplifier cannot output it) refused")
 
 
-def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> SyncedRun:
+def _grid_offsets_ns(n: int, fs: float) -> np.ndarray:
+    """``round(k * 1e9 / fs)`` for k < n, float64 (whole numbers), built in place."""
+    g = np.arange(n, dtype=np.float64)
+    g *= 1e9 / fs
+    return np.round(g, out=g)
+
+
+#: Grid samples per chunk of :func:`_interp_on_grid` (memory bound).
+_INTERP_CHUNK = 1 << 20
+
+
+def _interp_on_grid(n: int, fs: float, xp: np.ndarray, fp: np.ndarray, dtype=np.float64):
+    """``np.interp`` at the grid times ``(grid - t0) * 1e-9`` [s], chunk by chunk.
+
+    The same values as one call over the whole grid, without the grid-long float64
+    time and result arrays (3 h at 1 kHz: 86 MB each).
+    """
+    out = np.empty(n, dtype)
+    for a in range(0, n, _INTERP_CHUNK):   # over chunks of a million samples
+        k = np.arange(a, min(a + _INTERP_CHUNK, n), dtype=np.float64)
+        k *= 1e9 / fs
+        np.round(k, out=k)
+        k *= 1e-9
+        out[a:a + len(k)] = np.interp(k, xp, fp)
+    return out
+
+
+def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
+                release: bool = False) -> SyncedRun:
     """Put all logs of one run on the common time base, calibrated and filtered.
+
+    Memory: the grid signals are float32 where seven significant digits are far below
+    their noise (forces, speeds, slip: ``SyncedRun``), float64 where they are not
+    (the odometer distance, the stamps); the filters work in bounded chunks.
 
     Parameters
     ----------
@@ -985,6 +1068,10 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
         (optional; absent or None).
     calib : Calibration
     cfg : Config
+    release : bool, optional
+        Remove ``adcs``, ``counters`` and ``tacho`` from ``logs`` as soon as they are on
+        the grid, so that their memory is freed during the run (the caller gives them
+        up; ``trispec.pipeline.run.process_run`` does).
 
     Returns
     -------
@@ -997,11 +1084,17 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
 
     # hostile values: stamps far outside the run, impossible volts (Config: max_stamp_outlier_s,
     # max_run_s, max_abs_voltage_v)
+    caller_logs = logs
     logs = dict(logs)
     for key in ("adcs", "counters", "tacho", "gps", "frames1", "frames2", "frames3"):
         logs[key] = _drop_stamp_outliers(logs.get(key), cfg, notes)
     adcs = _drop_absurd_volts(logs["adcs"], cfg, notes)
-    ia, ta = clean_stamps(adcs, notes)
+    # rows already in strictly increasing stamp order (the usual case): no index or copy
+    in_order = len(adcs) > 1 and bool(np.all(adcs.utc_ns[1:] > adcs.utc_ns[:-1]))
+    if in_order:
+        ia, ta = None, adcs.utc_ns
+    else:
+        ia, ta = clean_stamps(adcs, notes)
     if len(ta) < 2:
         raise LogError(adcs.path, None, "fewer than two usable force samples")
     t0 = int(ta[0])
@@ -1013,22 +1106,32 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
             f"max_run_s = {cfg.max_run_s:g} s: not one run (no time grid of "
             f"{span_s * fs:.3g} samples built)"))
     n = int((ta[-1] - t0) * 1e-9 * fs) + 1
-    grid = t0 + np.round(np.arange(n) * (1e9 / fs)).astype(np.int64)
-    tg = (grid - t0) * 1e-9
     tsa = (ta - t0) * 1e-9
-    gap = _gap_mask(grid, ta, max_gap_ns)
 
     # saturation on raw volts, then despike + calibrate + interpolate
-    sat_raw = np.zeros(len(ia), bool)
+    sat_raw = np.zeros(len(ta), bool)
     forces = {}
     n_spikes = 0
     for ch, gain in (("fx", calib.fx_newton_per_volt), ("fy", calib.fy_newton_per_volt),
                      ("fz", calib.fz_newton_per_volt)):
-        v = adcs.values[f"{ch}_V"][ia]
+        raw = adcs.values[f"{ch}_V"]
+        v = raw if in_order else raw[ia]
         sat_raw |= np.abs(v) >= 0.999 * cfg.saturation_voltage_v
         v, ns = despike(v, cfg.despike_size, cfg.despike_threshold)
         n_spikes += ns
-        forces[ch] = np.interp(tg, tsa, v * gain)
+        if v is raw:
+            v = v * gain
+        else:
+            v *= gain
+        forces[ch] = _interp_on_grid(n, fs, tsa, v, np.float32)
+        del v, raw
+    if release:
+        del adcs
+        logs["adcs"] = None
+        caller_logs.pop("adcs", None)
+    grid = _grid_offsets_ns(n, fs).astype(np.int64)
+    grid += t0
+    gap = _gap_mask(grid, ta, max_gap_ns)
     if n_spikes:
         notes.append(f"adcs.log: {n_spikes} spike samples replaced by the running median")
     sat_raw = _runs_of(sat_raw, max(1, int(round(cfg.min_saturated_s * fs))))
@@ -1037,6 +1140,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
         idx = np.clip(np.round(tsa[sat_raw] * fs).astype(np.int64), 0, n - 1)
         saturated[idx] = True
         saturated = np.convolve(saturated, np.ones(3), mode="same") > 0
+    del ta, tsa, sat_raw, ia
 
     # counters and tacho
     cnt = logs["counters"]
@@ -1054,8 +1158,14 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
                                           (cfg.speed_window_s, cfg.peak_speed_window_s))
     tcor, ccor = unwrap_counter(tc, cnt.values["cor_pulses"][ic], 1.0 / calib.cor_pulses_per_m,
                                 max_v, notes, "counters.log cor_pulses")
-    v_cor = counter_speed(grid, tcor, ccor, 1.0 / calib.cor_pulses_per_m, cfg)
+    v_cor = counter_speed(grid, tcor, ccor, 1.0 / calib.cor_pulses_per_m, cfg).astype(
+        np.float32)
     gap |= _gap_mask(grid, tc, max_gap_ns)
+    del tw, cw, tcor, ccor, ic
+    if release:
+        del cnt
+        logs["counters"] = None
+        caller_logs.pop("counters", None)
 
     tacho = logs["tacho"]
     it, tt = clean_stamps(tacho, notes)
@@ -1080,14 +1190,28 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
             notes.append(f"tacho.log distance_m: {int(badp.sum())} glitch samples dropped")
         odo, odo_t = odo[~badp], odo_t[~badp]
     if len(odo) >= 2:
-        distance = np.interp(tg, (odo_t - t0) * 1e-9, np.maximum.accumulate(odo))
+        distance = _interp_on_grid(n, fs, (odo_t - t0) * 1e-9, np.maximum.accumulate(odo))
     else:
         distance = np.cumsum(np.nan_to_num(v_train)) / fs
+    del grid, ttr, ctr
+    if release:
+        del tacho
+        logs["tacho"] = None
+        caller_logs.pop("tacho", None)
 
-    with np.errstate(invalid="ignore", divide="ignore"):
-        slip = np.where(v_train > 1.0, 100.0 * (v_wheel - v_train) / v_train, np.nan)
-        slip_peak = np.where(v_train > 1.0, 100.0 * (v_wheel_peak - v_train) / v_train, np.nan)
+    def slip_of(v_w):   # 100 (v_w - v_train) / v_train in float64, in place; then float32
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = np.subtract(v_w, v_train)
+            out *= 100.0
+            out /= v_train
+        out[~(v_train > 1.0)] = np.nan
+        return out.astype(np.float32)
+
+    slip_peak = slip_of(v_wheel_peak)
     del v_wheel_peak
+    slip = slip_of(v_wheel)
+    # speeds to float32 after the slip is formed in float64 (2e-6 m/s at 30 m/s)
+    v_train, v_wheel = v_train.astype(np.float32), v_wheel.astype(np.float32)
 
     # Fz zero from wheel-up stretches, then filters
     fz_med = median_filter(forces["fz"], size=int(0.05 * fs) | 1, mode="nearest")
@@ -1100,11 +1224,13 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
             m = np.concatenate([[False], up_runs, [False]]).astype(np.int8)
             d = np.diff(m)
             s_idx, e_idx = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-            cs = np.concatenate([[0.0], np.cumsum(forces["fz"])])
+            cs = np.concatenate([[0.0], np.cumsum(forces["fz"], dtype=np.float64)])
             zeros = (cs[e_idx] - cs[s_idx]) / (e_idx - s_idx)
             centres = (s_idx + e_idx) / 2.0
-            forces["fz"] = forces["fz"] - np.interp(np.arange(n), centres, zeros)
-            cx = np.concatenate([[0.0], np.cumsum(forces["fx"])])
+            del cs
+            forces["fz"] = (forces["fz"] - np.interp(np.arange(n), centres, zeros)).astype(
+                np.float32)
+            cx = np.concatenate([[0.0], np.cumsum(forces["fx"], dtype=np.float64)])
             # Fx zero where the wheel is up: also a zero reference (no contact)
             fx_up_zero = (cx[e_idx] - cx[s_idx]) / (e_idx - s_idx)
             notes.append(f"Fz zero re-estimated from {len(s_idx)} wheel-up stretches")
@@ -1112,10 +1238,11 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config) -> S
             centres, fx_up_zero = np.zeros(0), np.zeros(0)
     else:
         centres, fx_up_zero = np.zeros(0), np.zeros(0)
+    del fz_med
     fx_unf = forces["fx"]
-    fx = _savgol(forces["fx"], cfg.force_window_s, cfg.force_polyorder, fs)
-    fy = _savgol(forces["fy"], cfg.force_window_s, cfg.force_polyorder, fs)
-    fz = _savgol(forces["fz"], cfg.force_window_s, cfg.force_polyorder, fs)
+    fx, fy, fz = (_savgol(forces[ch], cfg.force_window_s, cfg.force_polyorder, fs,
+                          dtype=np.float32) for ch in ("fx", "fy", "fz"))
+    del forces
 
     position = _position(logs.get("gps"), odo_t, odo, t0, cfg, notes)
 
