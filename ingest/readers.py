@@ -388,7 +388,8 @@ def _fast_block(data: bytes, a: int, b: int, kind: str, n_fields: int, positions
     * an integer field Arrow cannot parse (it refuses a ``+`` sign and, for the
       ``uint32`` counters, any sign), longer than 18 characters, or a counter beyond
       32 bits;
-    * a GPS line with empty RD fields and a fix.
+    * a GPS line with empty RD fields and a fix;
+    * a negative frame number.
 
     ``data[a:b]`` holds whole lines only, each ending in LF (CRLF allowed).
     """
@@ -451,6 +452,8 @@ def _fast_block(data: bytes, a: int, b: int, kind: str, n_fields: int, positions
         empty = np.isnan(cols["rd_x_m"]) | np.isnan(cols["rd_y_m"])
         if (empty & (cols["fix"] > 0)).any():
             return None
+    if kind == "frames" and n and int(cols["frame"].min()) < 0:
+        return None
     return utc_ns, cols, n
 
 
@@ -642,6 +645,13 @@ def _parse_block(path, lines, line_no, kind, n_fields, positions, has_header,
             bad.add(line_no[wrong], "value",
                     lines.filter(pa.array(wrong)).to_pylist()[:_MAX_EXAMPLES])
             ok &= ~wrong
+    if kind == "frames":
+        # a frame number counts the frames a camera wrote: never negative
+        neg = ok & (cols["frame"] < 0)
+        if neg.any():
+            bad.add(line_no[neg], "range",
+                    lines.filter(pa.array(neg)).to_pylist()[:_MAX_EXAMPLES])
+            ok &= ~neg
     utc_parts.append(utc_ns[ok])
     line_parts.append(line_no[ok])
     for name, vals in cols.items():

@@ -9,11 +9,12 @@ wrong COF).  Which pass holds the right stamps cannot be told from the log, so:
 
 * the stretch covered twice is refused in that log, in both passes, and counted with
   the line numbers of the jump (the cycles there are rejected ``data_gap``);
-* when the other logs of the run do not jump at the same moment (their recorder's clock
-  did not step), the two passes of the jumping log are offset against them by the jump:
-  the shorter pass is refused as well (the longer is taken to agree with the other
-  logs), and the note says so.  A jump in every log at once (one recorder clock for
-  all) keeps both passes, which agree with each other.
+* a jump in all of ``adcs.log``, ``counters.log`` and ``tacho.log`` at the same moment
+  (one recorder clock for the logs a curve is made of) keeps both passes of those logs
+  (and of any other log jumping with them): they agree with each other;
+* otherwise the two passes of a jumping log are offset against the logs that did not
+  jump: its shorter pass is refused as well (the longer is taken to agree with the
+  others), and the note says so.
 """
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ import numpy as np
 
 #: jumps of different logs closer than this [s] in their first pass are "the same moment"
 SAME_MOMENT_S = 2.0
+
+#: the logs every curve is made of (forces, wheel and train speeds)
+REQUIRED = ("adcs", "counters", "tacho")
 
 
 def clock_jumps(t_ns: np.ndarray, min_jump_s: float) -> np.ndarray:
@@ -57,17 +61,21 @@ def refuse_clock_jumps(logs: dict, min_jump_s: float, notes: list, drop_rows) ->
                 jumps[key] = j
     if not jumps:
         return logs
-    moments = {k: tab_t for k, tab_t in
-               ((k, logs[k].utc_ns[j]) for k, j in jumps.items())}
-    present = [k for k, tab in logs.items() if tab is not None and len(tab) > 1]
+    moments = {k: logs[k].utc_ns[j] for k, j in jumps.items()}
+
+    def same_moment(a, b):
+        return a in moments and b in moments and np.min(
+            np.abs(moments[a][:, None] - moments[b][None, :]), axis=0).max() <= SAME_MOMENT_S * 1e9
+
+    # one clock for the logs a curve is made of: both passes agree with each other
+    required = [k for k in REQUIRED if logs.get(k) is not None and len(logs[k]) > 1]
+    common = bool(required) and all(same_moment(k, required[0]) for k in required)
     out = dict(logs)
     for key, j in jumps.items():
         tab = logs[key]
         t = np.asarray(tab.utc_ns, np.int64)
         bad = np.zeros(len(t), bool)
-        shared = all(
-            k in moments and np.min(np.abs(moments[k][:, None] - t[j][None, :]), axis=0).max()
-            <= SAME_MOMENT_S * 1e9 for k in present)
+        shared = common and same_moment(key, required[0])
         pos = np.arange(len(t))
         lines = np.asarray(tab.line) if len(tab.line) == len(t) else pos + 1
         for i in j:  # one iteration per jump (a handful), not per sample
@@ -78,7 +86,8 @@ def refuse_clock_jumps(logs: dict, min_jump_s: float, notes: list, drop_rows) ->
                 bad |= before if before.sum() < after.sum() else after
         back = ", ".join(f"{(t[i] - t[i + 1]) * 1e-9:.1f} s at line {int(lines[i + 1])}"
                          for i in j[:3]) + (", ..." if len(j) > 3 else "")
-        why = ("in every log at once: the stretch covered twice refused" if shared else
+        why = ("in the force and speed logs at once: the stretch covered twice refused"
+               if shared else
                "in this log only: it is offset against the other logs by the jump, so its "
                "shorter part and the stretch covered twice refused")
         out[key] = drop_rows(tab, bad, notes,

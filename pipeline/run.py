@@ -20,7 +20,7 @@ from ..ingest.campaign import RunSpec
 from ..ingest.readers import LogError, MissingLogError, read_log
 from .config import Config
 from .cycles import cut_cycles
-from .diagnose import run_warnings
+from .diagnose import overlap_warnings, run_warnings
 from .fit import fit_traction_curves
 from .keypoints import key_points
 from .results import CurveData, RunResult
@@ -50,6 +50,13 @@ def read_run_logs(spec: RunSpec, cfg: Config) -> tuple[dict, dict]:
     logs, issues = {}, {}
     for key in REQUIRED_LOGS + OPTIONAL_LOGS:
         path = spec.log_path(key)
+        outside = spec.outside(path)  # a link to a file elsewhere is never opened
+        if outside:
+            if key in REQUIRED_LOGS:
+                raise RunError(outside)
+            issues[path.name] = f"unusable: {outside}"
+            logs[key] = None
+            continue
         try:
             tab = read_log(path, _KIND[key])
         except MissingLogError as exc:
@@ -103,9 +110,21 @@ def release_free_memory() -> None:
 _MALLOC_TRIM = None
 
 
+def _span(table) -> tuple[int, int] | None:
+    """First and last stamp [ns] of the bulk of a log (1st and 99th percentile: a stray
+    stamp does not widen it); None for a log absent or empty."""
+    if table is None or len(table) < 2:
+        return None
+    lo, hi = np.percentile(table.utc_ns, [1.0, 99.0])
+    return int(lo), int(hi)
+
+
 def _run_toml(spec: RunSpec) -> dict:
     if spec.run_toml is None:
         return {}
+    if spec.outside(spec.run_toml):
+        return {"_error": "run.toml is a symbolic link to a file outside the run; refused, "
+                          "nothing of it is read"}
     import tomllib
 
     try:
@@ -119,6 +138,8 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
     """Raw files of one run -> checked, fitted curves.  Never raises."""
     res = RunResult(spec.night, spec.run, "ok")
     try:
+        if spec.night_calibration is not None and spec.outside(spec.night_calibration):
+            raise RunError(spec.outside(spec.night_calibration))
         calib = load_calibration(campaign_calibration, spec.night_calibration)
         cal = calib.as_dict()
         # sources relative to the campaign: outputs do not depend on where it is mounted
@@ -129,6 +150,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.metadata["run_toml"] = meta
         logs, issues = read_run_logs(spec, cfg)
         res.log_issues = issues
+        spans = {spec.log_path(k).name: _span(t) for k, t in logs.items()}
         release_free_memory()
         # the force, counter and tacho logs are given up to synchronise (memory: it frees
         # each one as soon as it is on the grid)
@@ -145,6 +167,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         _fit(cycles, cfg)
         res.time_base = {k: tb.as_dict() for k, tb in time_base.items()}
         res.warnings = run_warnings([c.row for c in cycles], time_base)
+        res.warnings += overlap_warnings(spans)
         if isinstance(meta, dict) and meta.get("_error"):
             res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
         step = max(1, int(cfg.tsv_decimation))

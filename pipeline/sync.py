@@ -81,6 +81,7 @@ from scipy.signal import oaconvolve, savgol_coeffs, savgol_filter
 
 from ..ingest.calibration import Calibration
 from ..ingest.campaign import RunSpec
+from .clockjump import refuse_clock_jumps
 from ..ingest.readers import LogError, LogTable
 from .config import Config
 
@@ -1088,6 +1089,9 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     logs = dict(logs)
     for key in ("adcs", "counters", "tacho", "gps", "frames1", "frames2", "frames3"):
         logs[key] = _drop_stamp_outliers(logs.get(key), cfg, notes)
+    # a recorder clock stepping back by seconds: the stretch covered twice is refused
+    # (trispec.pipeline.clockjump; in file order, before anything is sorted)
+    logs = refuse_clock_jumps(logs, cfg.min_clock_jump_s, notes, _drop_rows)
     adcs = _drop_absurd_volts(logs["adcs"], cfg, notes)
     # rows already in strictly increasing stamp order (the usual case): no index or copy
     in_order = len(adcs) > 1 and bool(np.all(adcs.utc_ns[1:] > adcs.utc_ns[:-1]))

@@ -59,7 +59,7 @@ def test_log_linked_outside_is_refused_and_never_read(tmp_path):
     secret = tmp_path / "secret.log"
     secret.write_text(f"{SECRET}\n{SECRET}\n")
     runs = _runs(camp)
-    victim = runs[0] / "gps.log"        # optional log: the run goes on without it
+    victim = runs[0] / "wissel.gpslog"  # optional log: the run goes on without it
     victim.unlink()
     victim.symlink_to(secret)
     req = runs[1] / "tacho.log"         # required log: the run fails, with a message

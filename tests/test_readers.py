@@ -129,3 +129,16 @@ def test_block_boundaries_do_not_change_the_result(tmp_path):
     assert np.array_equal(whole.values["fx_V"], small.values["fx_V"])
     assert np.array_equal(whole.line, small.line)
     assert whole.bad.examples == small.bad.examples == [(1236, "fields", "junk")]
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_negative_frame_numbers_are_refused(tmp_path, fast):
+    """A frame number counts written frames: a negative one is refused as ``range``
+    with its line number, by the fast and the line-exact path alike (issue 16.10)."""
+    p = tmp_path / "1.log"
+    p.write_text("# utc\tframe\n2008-10-14T22:58:15.932919Z\t0\n"
+                 "2008-10-14T22:58:15.973049Z\t-1\n2008-10-14T22:58:16.013053Z\t2\n")
+    tab = read_log(p, "frames", fast=fast)
+    assert list(tab.values["frame"]) == [0, 2]
+    assert tab.bad.count == 1 and min(tab.bad.examples)[0] == 3
+    assert "range" in tab.bad.summary()
