@@ -311,7 +311,8 @@ def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, 
         click.echo(
             f"note: the Stribeck curve is the isothermal mixed model of chapter 3: the S_0 "
             f"and G' of {name} are not used; `trispec-process model traction --set {name} "
-            "--speed-kmh V` runs the chapter-6 forward model (heating, viscoelasticity).",
+            "--speed-kmh V` runs the chapter-6 forward model (heating, viscoelasticity, "
+            "starvation).",
             err=True,
         )
     system, params = _load_parameters(sets, params_file, overrides, load)
@@ -328,8 +329,9 @@ LAYER_CURVE_COLUMNS = {
     "slip": "slide-to-roll ratio S = 2|v1 - v2|/(v1 + v2) [-] (Eq. 3.21)",
     "sum_velocity_m_s": "sum velocity v+ [m/s]",
     "cof": "coefficient of friction f [-] (trispec.model.layer.layer_cof)",
-    "film_thickness_m": "central film thickness h_c with the thermal reduction [m] "
-    "(Eq. 3.4-3.10, 3.38-3.41; empty for a BL layer)",
+    "film_thickness_m": "central film thickness h_c with the thermal reduction and, with "
+    "--set-param oil_inlet_thickness=H, the starvation factor [m] (Eq. 3.4-3.10, 3.38-3.44; "
+    "empty for a BL layer)",
 }
 
 #: Wheels the layer curves run on (``--wheel``).
@@ -382,7 +384,12 @@ def _layer_rheology(names, all_names, params_file, overrides):
             raise click.BadParameter(f"--set-param expects KEY=VALUE, got {item!r}.")
         key, value = item.split("=", 1)
         key, value = key.strip(), value.strip()
-        given[key] = value.lower() in ("1", "true", "yes", "on") if key == "heating" else value
+        if key == "heating":
+            given[key] = value.lower() in ("1", "true", "yes", "on")
+        elif key == "oil_inlet_thickness" and value.lower() in ("none", "flooded"):
+            given[key] = None  # fully flooded, the default
+        else:
+            given[key] = value
     fields = {f.name for f in dataclasses.fields(LayerRheology)} - {"model"}
     bad = sorted(set(given) - fields - {"model"})
     if bad:
@@ -391,8 +398,16 @@ def _layer_rheology(names, all_names, params_file, overrides):
             f"{', '.join(sorted(fields | {'model'}))}."
         )
     model = str(given.pop("model", model))
+    vals = {}
+    for k, v in given.items():
+        try:
+            vals[k] = v if k == "heating" or v is None else float(v)
+        except (TypeError, ValueError) as exc:
+            raise click.BadParameter(
+                f"{k} of layer {names[0]} must be a number (SI units), got {v!r}.",
+                param_hint="--set-param",
+            ) from exc
     try:
-        vals = {k: (v if k == "heating" else float(v)) for k, v in given.items()}
         keep = {k: v for k, v in base.items() if k in fields and v is not None}
         rh = LayerRheology(model=model, **{**keep, **vals})
     except (RheologyError, ValueError, TypeError) as exc:
@@ -477,6 +492,7 @@ def _layer_traction(
                 r.inlet_temperature,
                 r.temperature_viscosity_index,
                 r.heating,
+                oil_inlet_thickness=r.oil_inlet_thickness,
             )
     except ModelInputError as exc:
         raise click.ClickException(str(exc)) from exc
@@ -534,11 +550,14 @@ def _layer_traction(
         "With a chapter-6 layer (--set table_6_2_h1, table_6_2_h2, table_6_3_l1/l2/l3, "
         "table_6_4_ref, table_6_4_ex) the curve is the forward model of the rheology "
         "inversion (trispec.model.layer.layer_cof: BL, or full-film Eyring / "
-        "Maxwell-Eyring with frictional heating and S_0, G' for Table 6.4) on the "
+        "Maxwell-Eyring with frictional heating and S_0, G' for Table 6.4, and a "
+        "starved inlet with --set-param oil_inlet_thickness=H [m], Eq. 3.42-3.44; "
+        "default fully flooded) on the "
         "measuring wheel (--load default 1200 N) or the full-size S1002 wheel on UIC60 "
         "(--wheel s1002, default 90 kN), against field slip 0..--slip-pct-max at "
         "--speed-kmh; layer values are changed with --set-param (e.g. "
-        "shear_modulus=45e6, temperature_viscosity_index=1, heating=false) and "
+        "shear_modulus=45e6, temperature_viscosity_index=1, heating=false, "
+        "oil_inlet_thickness=2e-6) and "
         "--ambient-temperature moves the inlet viscosity (Eq. 3.37, Fig. 7.6). It writes "
         "<stem>.csv (two '#' provenance lines, then these columns) and <stem>.png:\n\n"
         + _keys_help(LAYER_CURVE_COLUMNS)

@@ -72,6 +72,21 @@ def pp_verdict(changes, thesis=(0.25, -0.21), tol=0.015):
     return "5 °C agrees, 15 °C differs" if ok[0] else "15 °C agrees, 5 °C differs"
 
 
+def fig_6_12_verdict(f_max, slip_at_max, tol=(0.1, 0.2)):
+    """Verdict on the peak of the Ref forward curve against the Low curve of Table 5.5."""
+    a, b, _ = TABLE_5_5["Low"]
+    want = (a, math.exp(b))  # Eq. 5.2: the maximum a at slip exp(b)
+    ok_f = abs(f_max / want[0] - 1) < tol[0]
+    ok_s = abs(slip_at_max / want[1] - 1) < tol[1]
+    if ok_f and ok_s:
+        return "agrees"
+    if ok_f:
+        return f"f_max agrees ({pct(f_max / want[0] - 1)}), slip at f_max differs"
+    if ok_s:
+        return "slip at f_max agrees, f_max differs"
+    return "differs"
+
+
 def invert(name, model):
     """invert_curve on a Table 5.5 curve; (result or None, seconds, error text)."""
     from trispec.pipeline.rheology import invert_curve
@@ -144,12 +159,132 @@ def chapter_2_and_5():
     )
 
 
+#: Table 6.4 Ref: (result key, thesis value, label, scale for the page, unit).
+REF_PARAMS = (
+    ("eyring_stress_pa", 18.5e6, "τ0", 1e6, " MPa"),
+    ("pressure_viscosity_index", 0.465, "z", 1.0, ""),
+    ("temperature_viscosity_index", 2.0, "S_0", 1.0, ""),
+    ("shear_modulus_pa", 45e6, "G'", 1e6, " MPa"),
+)
+
+
+def ref_verdict(r, how):
+    """Verdict and explanation of one Ref inversion, from what the result itself reports.
+
+    A parameter counts as reproduced only if it is identified (status ``fitted``) and
+    Table 6.4's value lies in its 95 % interval (``r.intervals``, else +- 1.96 SE); a
+    value close to the table but not identified is reported as such: a 95 % interval
+    spanning decades contains anything.
+    """
+    if r is None:
+        return "failed", ""
+    if r.model != "maxwell":
+        return (
+            f"differs (model: {r.model}, the thesis: Maxwell-Eyring)",
+            f"auto's reason: {r.reason}",
+        )
+    parts = []
+    for key, want, label, scale, unit in REF_PARAMS:
+        v = r.values.get(key, np.nan)
+        se = r.errors.get(key, np.nan)
+        lo, hi = r.intervals.get(key, (v - 1.96 * se, v + 1.96 * se))
+        within = np.isfinite(lo) and np.isfinite(hi) and lo <= want <= hi
+        txt = f"{label} {100 * (v / want - 1):+.0f} %"
+        if r.status.get(key) != "fitted":
+            txt += (
+                f" (not identified; 95 % interval {lo / scale:.3g} to {hi / scale:.3g}{unit})"
+            )
+        else:
+            txt += (
+                f" (identified; table value {'in' if within else 'outside'} its 95 % "
+                f"interval {lo / scale:.3g} to {hi / scale:.3g}{unit})"
+            )
+        parts.append(txt)
+    corr = {k: v for k, v in (r.correlation or {}).items() if abs(v) >= 0.95}
+    why = []
+    if corr:
+        lab = {key: label for key, _, label, _, _ in REF_PARAMS}
+        pairs = ", ".join(
+            "/".join(lab.get(p, p) for p in k.split("/")) + f" {v:+.3f}" for k, v in corr.items()
+        )
+        why.append(
+            f"On one curve the parameters are nearly collinear (correlations with "
+            f"|ρ| >= 0.95: {pairs}), so the fit can land near the table without "
+            "identifying the values."
+        )
+    if r.profile:
+        d, t = r.profile.get("delta_rss_over_s2"), r.profile.get("threshold")
+        if d is not None and t is not None:
+            why.append(
+                f"G' against the Eyring limit: ΔRSS/s² = {d:.1f} "
+                f"({'>' if d > t else '<='} {t:.2f}, the 95 % profile threshold)."
+            )
+    if how.endswith("auto"):
+        bic = {m: c.get("bic") for m, c in (r.criteria or {}).items()}
+        if bic:
+            why.append(
+                "auto chose maxwell; BIC "
+                + ", ".join(f"{m} {b:.1f}" for m, b in bic.items() if b is not None)
+                + "."
+            )
+    return "; ".join(parts), " ".join(why)
+
+
+def starvation_row():
+    """Section 3.3.2 (Fig. 3.28, 3.30) with the chapter-6 Ref layer: the starved inlet."""
+    from trispec.model.film import moes_numbers, roelands_pressure_viscosity_coefficient
+    from trispec.model.layer import layer_film_thickness, operating_points
+
+    ref = LayerRheology.from_parameter_set("table_6_4_ref")
+    mc = measuring_contact(None, LOAD_N)
+    _, s, vp = operating_points(GRID, SPEED_KMH)
+
+    def curve(h_oil):
+        r = ref.replace(oil_inlet_thickness=h_oil)
+        f = layer_cof(r, GRID, SPEED_KMH, mc)
+        h = layer_film_thickness(
+            mc, vp, s, r.viscosity, r.pressure_viscosity_index, r.inlet_temperature,
+            r.temperature_viscosity_index, r.heating, oil_inlet_thickness=h_oil,
+        )
+        return f, h
+
+    f0, h0 = curve(None)
+    out = [f"flooded: h_c {h0.min() * 1e6:.1f}-{h0.max() * 1e6:.1f} µm, f_max {f0.max():.4f}"]
+    rises, capped = True, True
+    for h_oil in (2e-6, 1e-6):
+        f, h = curve(h_oil)
+        rises &= bool(np.all(f >= f0))
+        capped &= bool(np.all(h <= h_oil))
+        out.append(
+            f"h_oil {h_oil * 1e6:.0f} µm: h_c {h.min() * 1e6:.2f}-{h.max() * 1e6:.2f} µm, "
+            f"f_max {f.max():.4f} ({pct(f.max() / f0.max() - 1)}), f(15 %) "
+            f"{pct(f[-1] / f0[-1] - 1)}"
+        )
+    alpha = roelands_pressure_viscosity_coefficient(ref.viscosity, ref.pressure_viscosity_index)
+    n = moes_numbers(LOAD_N, vp, ref.viscosity, alpha, mc.radius_x, mc.reduced_modulus)
+    sml = np.sqrt(n.m / n.l)
+    row(
+        "3.3.2 / Fig. 3.28, 3.30: a starved inlet raises the EHL COF, the film held at the "
+        "oil supply (ours: Table 6.4 Ref on the measuring wheel, 1200 N, 22 m/s)",
+        "(qualitative, Table 3.1 system)",
+        "; ".join(out),
+        "agrees (direction)" if rises and capped else "differs",
+        "`model traction --set table_6_4_ref --set-param oil_inlet_thickness=2e-6`: Eq. 3.42 "
+        "with the γ-th root of Chevalier et al. (the printed square root would take the film "
+        "of a flooded contact to zero for γ > 2), γ of Eq. 3.44 at the inlet viscosity; "
+        f"here sqrt(M/L) = {sml.min():.2f}-{sml.max():.2f}, below the 1-16 Eq. 3.44 was "
+        "fitted to (an extrapolation). r' = h_oil / h_cff against the heated flooded film "
+        "(C h_iso, Eq. 3.38): the thesis does not give the order of the two factors; this "
+        "one keeps the starved film at the supply (model.layer.layer_film_thickness)",
+    )
+
+
 def chapter_6():
     """Tables 6.2-6.4, Fig. 6.5, App. J, Fig. 6.12."""
     # Table 6.2: the BL fits (H1, H2 are single measured curves of Fig. 6.3/6.4; the
     # nearest representative curves are High 1 and High 2).
     for name, label, fc, sep in (("High 1", "H1", 0.42, 0.34), ("High 2", "H2", 0.22, 0.55)):
-        r, dt, err = invert(name, "bl")
+        r, _, err = invert(name, "bl")
         ours = (
             f"f_C {fmt_val(r, 'f_c')}, S_ep {fmt_val(r, 's_ep_pct')} %"
             if r is not None
@@ -162,7 +297,7 @@ def chapter_6():
             "not comparable",
             f"{label} is a single measured curve (Fig. 6.4), not the Table 5.5 {name} curve; "
             "Eq. 5.2 falls after its maximum while a BL curve stays at f_C, so the BL fit "
-            f"of a Table 5.5 curve is a compromise ({dt:.1f} s)",
+            "of a Table 5.5 curve is a compromise",
         )
     # forward: a BL layer's plateau
     h1 = LayerRheology.from_parameter_set("table_6_2_h1")
@@ -217,7 +352,7 @@ def chapter_6():
         "reproduced on any reading (thesis-notes)",
     )
     # Table 6.4 Ref
-    for r, dt, err, how in (
+    for r, _, err, how in (
         (r_m, dt_m, err_m, "--model maxwell"),
         (r_a, dt_a, err_a, "--model auto"),
     ):
@@ -231,31 +366,14 @@ def chapter_6():
                 f"G' {fmt_val(r, 'shear_modulus_pa', 1e6)} MPa; η0 fixed "
                 f"{r.values.get('viscosity_pa_s', float('nan')):.2g} Pa s"
             )
-        verdict = "differs (model)" if r is not None and r.model != "maxwell" else "failed"
-        if r is not None and r.model == "maxwell":
-            parts = []
-            for key, want, label in (
-                ("eyring_stress_pa", 18.5e6, "τ0"),
-                ("pressure_viscosity_index", 0.465, "z"),
-                ("temperature_viscosity_index", 2.0, "S_0"),
-                ("shear_modulus_pa", 45e6, "G'"),
-            ):
-                v = r.values.get(key, np.nan)
-                se = r.errors.get(key, np.nan)
-                within = np.isfinite(se) and abs(v - want) <= 1.96 * se
-                parts.append(
-                    f"{label} {100 * (v / want - 1):+.0f} %"
-                    + (" (in 95 % CI)" if within else " (outside 95 % CI)")
-                )
-            verdict = "; ".join(parts)
+        verdict, why = ref_verdict(r, how)
         row(
             f"Table 6.4 Ref (inverting the Low curve of Table 5.5, {how}, 1200 N, 22 m/s)",
             "τ0 18.5 MPa, η0 0.6 Pa s, z 0.465, S_0 2.0, G' 45 MPa",
             ours,
             verdict,
             "Ref is stated to be the Low representative curve; η0 and z enter a single "
-            "curve only together (the inversion fixes η0 = 0.6 Pa s); "
-            f"the inversion is being improved (issue 14 item 1): regenerate ({dt:.1f} s)",
+            "curve only together (the inversion fixes η0 = 0.6 Pa s). " + why,
         )
     if r_m is not None:
         gj = r_m.values.get("shear_modulus_app_j_pa", np.nan)
@@ -302,10 +420,11 @@ def chapter_6():
         "'good agreement'",
         f"f_max {f_ref.max():.4f} at {GRID[f_ref.argmax()]:.2f} % against 0.065 at "
         f"{math.exp(0.83):.2f} %; RMS difference {rms:.4f}",
-        "agrees" if abs(f_ref.max() / 0.065 - 1) < 0.1 else "differs",
+        fig_6_12_verdict(f_ref.max(), float(GRID[f_ref.argmax()])),
         "the thesis gives no number; the forward model of the inversion with the table's "
-        "parameters",
+        "parameters. The peak sits at a smaller slip than the Eq. 5.2 curve's exp(b)",
     )
+    starvation_row()
 
 
 def chapter_7():

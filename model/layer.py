@@ -14,6 +14,11 @@ of a layer and its coefficient of friction against the field slip.
 * **Mixed**: the whole mixed-lubrication model of ``model.mixed`` with the thermal
   hooks (:func:`mixed_cof`).
 
+Every EHL layer may be **starved** (section 3.3, Eq. 3.42-3.44):
+``LayerRheology.oil_inlet_thickness`` is the oil layer supplied to the inlet, and
+the central film is reduced by the factor of Chevalier et al. (:func:`starvation_factor`);
+``None`` (the default) is the fully flooded contact of chapter 6.
+
 Low-friction layers on the measuring wheel run in full film (``h_c / sigma`` of order
 100), where the load-sharing solve of ``model.mixed`` returns ``F_H = F_N``; the
 full-film formulas (:func:`ehl_cof`) are then the mixed model, evaluated directly.
@@ -33,6 +38,7 @@ from trispec.model.contact import combined_radii, hertz_contact, reduced_modulus
 from trispec.model.errors import ModelInputError, check_option
 from trispec.model.film import (
     central_film_thickness,
+    moes_numbers,
     roelands_pressure_viscosity_coefficient,
     roelands_viscosity_thermal,
 )
@@ -43,6 +49,12 @@ from trispec.model.mixed import (
     sum_velocity_from_train,
 )
 from trispec.model.parameters import TABLE_5_1, TRISPEC_WHEEL, parameter_set, tribo_system
+from trispec.model.starvation import (
+    relative_oil_thickness,
+    starvation_film_reduction,
+    starvation_gamma,
+    starvation_reduction_factor,
+)
 from trispec.model.thermal import (
     temperature_viscosity_coefficient,
     thermal_eyring_friction,
@@ -68,6 +80,7 @@ __all__ = [
     "measuring_contact",
     "mixed_cof",
     "operating_points",
+    "starvation_factor",
 ]
 
 MODELS = ("bl", "eyring", "maxwell")
@@ -289,11 +302,19 @@ class LayerRheology:
         ``T_i`` [degC] at which ``viscosity`` holds.
     heating : bool
         Frictional heating on (Eq. 3.34-3.41) or off.
+    oil_inlet_thickness : float or None
+        ``h_oil`` [m], the oil layer supplied to the inlet of a starved contact (section
+        3.3, Eq. 3.42-3.44; Fig. 3.28 gives it as ``h_oil / sigma``).  ``None`` (default)
+        is fully flooded, as in chapter 6 (and ``inf`` gives the same film).  It
+        reduces the EHL film (Eyring, Maxwell-Eyring, and the film of the mixed model,
+        ``layer_cof(..., method="mixed")``); the full-film BL formula has no film, so
+        :func:`layer_cof` refuses a BL layer with a finite value.
 
     Raises
     ------
     RheologyError
-        For an unknown ``model`` or a parameter the model needs that is not > 0.
+        For an unknown ``model``, a parameter the model needs that is not > 0, or an
+        ``oil_inlet_thickness`` that is neither ``None`` nor > 0.
     """
 
     model: str
@@ -306,6 +327,7 @@ class LayerRheology:
     shear_modulus: float = float("inf")
     inlet_temperature: float = DEFAULT_INLET_TEMPERATURE
     heating: bool = True
+    oil_inlet_thickness: float | None = None
 
     def __post_init__(self):
         check_option("model", self.model, MODELS, RheologyError)
@@ -322,6 +344,16 @@ class LayerRheology:
                 raise RheologyError(
                     f"LayerRheology.{name} must be > 0 for model {self.model!r}, got {v!r}."
                 )
+        h_oil = self.oil_inlet_thickness
+        if h_oil is not None and not (
+            isinstance(h_oil, (int, float, np.floating, np.integer))
+            and not isinstance(h_oil, bool)
+            and h_oil > 0
+        ):
+            raise RheologyError(
+                "LayerRheology.oil_inlet_thickness must be None (fully flooded) or an oil "
+                f"layer > 0 [m] (inf: flooded), got {h_oil!r}."
+            )
 
     def replace(self, **changes) -> "LayerRheology":
         """Return a copy with some fields changed."""
@@ -452,6 +484,75 @@ def bl_cof(slip_pct, boundary_friction, elastic_plastic_slip):
     return np.sign(sp) * boundary_friction_force(boundary_friction, 1.0, s, elastic_plastic_slip)
 
 
+def starvation_factor(
+    contact: MeasuringContact,
+    sum_velocity,
+    viscosity,
+    pressure_viscosity_index,
+    oil_inlet_thickness,
+    fully_flooded_thickness,
+):
+    """Film reduction factor of a starved inlet on the contact, ``h_c / h_cff`` [-].
+
+    Parameters
+    ----------
+    contact : MeasuringContact
+    sum_velocity : array_like
+        ``v+`` [m/s].
+    viscosity : array_like
+        Inlet viscosity ``eta_i`` [Pa s] (at the inlet temperature, ambient pressure).
+    pressure_viscosity_index : array_like
+        Roelands ``z`` [-] (gives ``alpha``, Eq. 3.3).
+    oil_inlet_thickness : array_like
+        ``h_oil`` [m], > 0; ``inf`` gives exactly 1.
+    fully_flooded_thickness : array_like
+        The fully flooded central film ``h_cff`` (Eq. 3.4, times the thermal factor
+        ``C`` of Eq. 3.38 with heating, see :func:`layer_film_thickness`) [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``R = r' / (1 + r'^gamma)^(1/gamma)``, ``r' = h_oil / h_cff``,
+        ``gamma = (2.4 + 0.13 sqrt(M/L)) kappa^(-0.6)``, in ``(0, 1]``.
+
+    Notes
+    -----
+    Eq. 3.42 and 3.44 (section 3.3.1), through
+    :func:`trispec.model.starvation.starvation_reduction_factor` and
+    :func:`~trispec.model.starvation.starvation_gamma`:
+
+    * the root of Eq. 3.42 is the ``gamma``-th root of Chevalier et al. [55]; the
+      thesis prints a square root, which for the ``gamma >= 2.4`` of Eq. 3.44 would
+      send a flooded contact's film to zero (see ``model.starvation``);
+    * ``M = W U^(-3/4)``, ``L = G U^(1/4)`` (Eq. 3.2) of the whole load ``F_N`` (full
+      film) at the inlet viscosity ``eta_i`` and its Roelands ``alpha``, as the film
+      of Eq. 3.4 uses them; ``kappa = a / b`` with ``a`` along the rolling direction
+      (App. E), as ``model.mixed`` passes it to its starvation hook;
+    * Eq. 3.44 was fitted for ``sqrt(M/L)`` from 1 to 16; the viscous chapter-6 layers
+      on the measuring wheel have ``sqrt(M/L)`` ~ 0.4 (Table 6.3 L1 at 22 m/s, 1.2 kN),
+      so ``gamma`` (~2.3 there) is a mild extrapolation, still inside the 2-5 that
+      Chevalier et al. observed; it is used as it stands, not clipped;
+    * the relative oil thickness is ``r'`` (incompressible); the compressed ``r`` of
+      Eq. 3.43 is an option of ``model.starvation`` that the thesis does not use in
+      its results (Fig. 3.28-3.30), and it is not used here.
+    """
+    alpha = roelands_pressure_viscosity_coefficient(viscosity, pressure_viscosity_index)
+    n = moes_numbers(
+        contact.normal_load,
+        sum_velocity,
+        viscosity,
+        alpha,
+        contact.radius_x,
+        contact.reduced_modulus,
+    )
+    kappa = np.asarray(contact.semi_axis_x, dtype=float) / np.asarray(
+        contact.semi_axis_y, dtype=float
+    )
+    gamma = starvation_gamma(n.m, n.l, kappa)
+    r = relative_oil_thickness(oil_inlet_thickness, fully_flooded_thickness)
+    return starvation_reduction_factor(r, gamma)
+
+
 def layer_film_thickness(
     contact: MeasuringContact,
     sum_velocity,
@@ -461,8 +562,9 @@ def layer_film_thickness(
     inlet_temperature,
     temperature_viscosity_index,
     heating,
+    oil_inlet_thickness=None,
 ):
-    """Central film thickness of a layer on the contact, with the thermal reduction [m].
+    """Central film thickness of a layer on the contact, thermal and starved [m].
 
     Parameters
     ----------
@@ -477,6 +579,9 @@ def layer_film_thickness(
         ``T_i`` [degC] and Roelands ``S_0`` [-] (used only with ``heating``).
     heating : bool
         Apply the Pandey thermal reduction.
+    oil_inlet_thickness : array_like or None, default None
+        ``h_oil`` [m] of a starved inlet (Eq. 3.42-3.44); ``None``: fully flooded (the
+        film is then the one of the flooded formula, bit for bit).
 
     Returns
     -------
@@ -486,8 +591,31 @@ def layer_film_thickness(
     Notes
     -----
     Nijenbanning film (Eq. 3.4-3.10) at the inlet viscosity with the Roelands
-    ``alpha`` (Eq. 3.3); with ``heating`` times the thermal reduction factor of
-    Eq. 3.38-3.41.
+    ``alpha`` (Eq. 3.3); with ``heating`` times the thermal reduction factor ``C`` of
+    Eq. 3.38-3.41, which gives the fully flooded film ``h_cff``; with
+    ``oil_inlet_thickness`` times the starvation factor ``R`` of Eq. 3.42-3.44
+    (:func:`starvation_factor`) of ``r' = h_oil / h_cff``:
+    ``h_c = R(h_oil / (C h_iso)) C h_iso``.
+
+    Order of the two factors (a decision; the thesis does not state it): ``R`` is
+    taken on the thermally reduced flooded film, because
+
+    * Eq. 3.42 defines ``r'`` against the *fully flooded* film, and the fully flooded
+      film of a heated inlet is ``C h_iso``;
+    * a severely starved film then equals the supplied layer, ``h_c -> h_oil``, with or
+      without heating: the plateau of Fig. 3.28 ("the separation remains constant by
+      being constrained due to the quantity of available oil").  The other order,
+      ``C R(h_oil / h_iso) h_iso``, would pass ``C h_oil`` and for the viscous
+      chapter-6 layers on the measuring wheel ``C`` is 0.05-0.15 (Table 6.4 Ref at
+      22 m/s): a 2 µm supply would give a 0.14-0.26 µm film, although a starved inlet
+      has lost the back-flow region whose shear heating ``C`` describes;
+    * for the Table 3.1 system of section 3.3.2 (``C`` = 0.90-0.96 at 10 m/s) the
+      two orders differ by under 10 % in film, so Fig. 3.29-3.30 cannot tell them
+      apart; there too the heated film lies below the supply ("the film thickness
+      reduces to a lower value than the thickness of the available oil").
+
+    ``mixed_cof`` composes its hooks in the same order
+    (``starvation_film_reduction(h_oil, upstream=thermal_film_reduction())``).
     """
     alpha = roelands_pressure_viscosity_coefficient(viscosity, pressure_viscosity_index)
     h = central_film_thickness(
@@ -508,6 +636,10 @@ def layer_film_thickness(
             sum_velocity,
         )
         h = h * thermal_reduction_factor(q, slip)
+    if oil_inlet_thickness is not None:
+        h = h * starvation_factor(
+            contact, sum_velocity, viscosity, pressure_viscosity_index, oil_inlet_thickness, h
+        )
     return h
 
 
@@ -523,6 +655,7 @@ def ehl_cof(
     shear_modulus=np.inf,
     heating=True,
     maxwell_method="analytic",
+    oil_inlet_thickness=None,
 ):
     """Full-film COF of an Eyring / Maxwell-Eyring layer against field slip [-].
 
@@ -552,6 +685,9 @@ def ehl_cof(
         How the App. H Maxwell-Eyring field is integrated (see
         :func:`trispec.model.thermal.thermal_eyring_friction`); the inversion uses
         ``"table"``.
+    oil_inlet_thickness : array_like or None, default None
+        ``h_oil`` [m] of a starved inlet (Eq. 3.42-3.44, see
+        :func:`layer_film_thickness`); ``None`` is fully flooded.
 
     Returns
     -------
@@ -566,7 +702,10 @@ def ehl_cof(
     :func:`trispec.model.thermal.thermal_eyring_friction` (Eq. 3.22-3.25, 3.34-3.37;
     a finite ``G'``: Eq. 6.2, 6.14, 6.17 with the same App. D coupling).  Equals
     ``model.mixed.mixed_friction`` with ``thermal_film_reduction`` and
-    ``thermal_ehl_friction`` wherever the asperities carry nothing.
+    ``thermal_ehl_friction`` wherever the asperities carry nothing (and, starved,
+    with ``starvation_film_reduction`` as a further hook).  A starved film is thinner,
+    so the shear rate ``S v+ / (2 h_c)`` and with it the Eyring stress at a given slip
+    are higher (Fig. 3.28, 3.30).
     """
     sp, s, vp = operating_points(slip_pct, speed_kmh)
     h = layer_film_thickness(
@@ -578,6 +717,7 @@ def ehl_cof(
         inlet_temperature,
         temperature_viscosity_index,
         heating,
+        oil_inlet_thickness,
     )
     f = thermal_eyring_friction(
         s,
@@ -618,8 +758,11 @@ def mixed_cof(
     system : str
         Named system of ``model.parameters`` giving the roughness (Table 3.1).
     film_reduction : callable, optional
-        A further ``film_reduction`` hook (e.g. starvation); the thermal reduction is
-        applied first when ``rheology.heating``.
+        A further ``film_reduction`` hook, multiplying the others: the thermal
+        reduction when ``rheology.heating`` and the starvation of
+        ``rheology.oil_inlet_thickness``
+        (:func:`trispec.model.starvation.starvation_film_reduction` on the thermally
+        reduced flooded film, the order of :func:`layer_film_thickness`) when set.
 
     Returns
     -------
@@ -633,6 +776,14 @@ def mixed_cof(
     (:func:`trispec.model.thermal.thermal_eyring_friction` on the hydrodynamic part).
     """
     sp, s, vp = operating_points(slip_pct, speed_kmh)
+    h_oil = rheology.oil_inlet_thickness
+    if h_oil is not None and rheology.model == "bl":
+        starve = starvation_film_reduction(h_oil)
+        film_reduction = (
+            starve
+            if film_reduction is None
+            else (lambda st, a=starve, b=film_reduction: a(st) * b(st))
+        )
     over = dict(
         radius_x=contact.radius_x,
         radius_y=contact.radius_y,
@@ -650,6 +801,7 @@ def mixed_cof(
             ),
             vp,
             s,
+            film_reduction=film_reduction,
         )
         return np.sign(sp) * st.coefficient_of_friction
     sy = tribo_system(
@@ -663,6 +815,8 @@ def mixed_cof(
         temperature_viscosity_index=(r.temperature_viscosity_index if r.heating else None),
     )
     red = thermal_film_reduction() if r.heating else None
+    if h_oil is not None:  # starvation on the (thermally reduced) flooded film
+        red = starvation_film_reduction(h_oil, upstream=red)
     if film_reduction is not None:
         hooks_red = (
             film_reduction if red is None else (lambda st, a=red, b=film_reduction: a(st) * b(st))
@@ -724,7 +878,14 @@ def layer_cof(
     Raises
     ------
     RheologyError
-        For an unknown ``method``.
+        For an unknown ``method``, or a BL layer with an ``oil_inlet_thickness`` on the
+        full-film path (the BL formula carries all the load on the asperities, so a
+        starved inlet would change nothing there: use ``method="mixed"``).
+
+    Notes
+    -----
+    ``rheology.oil_inlet_thickness`` (starvation, Eq. 3.42-3.44) reaches the film of
+    both methods; ``None`` leaves today's fully flooded model unchanged.
 
     Examples
     --------
@@ -738,6 +899,12 @@ def layer_cof(
     check_option("method", method, ("full_film", "mixed"), RheologyError)
     r = rheology
     if r.model == "bl":
+        if r.oil_inlet_thickness is not None:
+            raise RheologyError(
+                "A BL layer (Eq. 3.29 with F_C = F_N) has no EHL film for "
+                f"oil_inlet_thickness = {r.oil_inlet_thickness!r} m to starve; leave it unset "
+                "or use the mixed model (method='mixed')."
+            )
         return bl_cof(slip_pct, r.boundary_friction, r.elastic_plastic_slip)
     return ehl_cof(
         slip_pct,
@@ -750,4 +917,5 @@ def layer_cof(
         r.inlet_temperature,
         r.shear_modulus if r.model == "maxwell" else np.inf,
         r.heating,
+        oil_inlet_thickness=r.oil_inlet_thickness,
     )

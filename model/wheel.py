@@ -247,6 +247,7 @@ def layers_cof(rheologies, slip_pct, speed_kmh, contact):
             r.inlet_temperature,
             r.shear_modulus if r.model == "maxwell" else np.inf,
             r.heating,
+            oil_inlet_thickness=getattr(r, "oil_inlet_thickness", None),
         )
     return out
 

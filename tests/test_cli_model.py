@@ -317,3 +317,56 @@ def test_stribeck_of_a_chapter_6_layer_says_what_it_does_not_use(tmp_path):
     assert r.exit_code == 0, r.output
     assert "S_0 and G' of table_6_4_ref are not used" in r.stderr
     assert "model traction --set table_6_4_ref" in r.stderr
+
+
+@pytest.mark.parametrize("name", ["table_6_3_l1", "table_6_4_ref"])
+def test_starved_layer_traction_is_the_forward_model_with_the_oil_layer(tmp_path, name):
+    import numpy as np
+
+    from trispec.model.layer import (
+        LayerRheology,
+        layer_cof,
+        layer_film_thickness,
+        measuring_contact,
+        operating_points,
+    )
+
+    df, params = layer_curve(
+        tmp_path, name, "--set-param", "oil_inlet_thickness=2e-6", stem="starved"
+    )
+    flooded, p0 = layer_curve(tmp_path, name, stem="flooded")
+    assert params["oil_inlet_thickness"] == 2e-6 and p0["oil_inlet_thickness"] is None
+    rh = LayerRheology.from_parameter_set(name, oil_inlet_thickness=2e-6)
+    sp = df["slip_pct"].to_numpy()
+    c = measuring_contact(None, 1200.0)
+    np.testing.assert_allclose(df["cof"], layer_cof(rh, sp, 79.2, c), rtol=1e-8, atol=1e-12)
+    _, s, vp = operating_points(sp, 79.2)
+    h = layer_film_thickness(
+        c, vp, s, rh.viscosity, rh.pressure_viscosity_index, rh.inlet_temperature,
+        rh.temperature_viscosity_index, rh.heating, oil_inlet_thickness=2e-6,
+    )
+    np.testing.assert_allclose(df["film_thickness_m"], h, rtol=1e-8)
+    # the film cannot exceed the oil supplied, and the traction rises (thinner film)
+    assert (df["film_thickness_m"] < 2e-6).all()
+    assert (df["film_thickness_m"] < flooded["film_thickness_m"]).all()
+    assert (df["cof"].iloc[1:] > flooded["cof"].iloc[1:]).all()
+    # "none" is the fully flooded default
+    back, _ = layer_curve(tmp_path, name, "--set-param", "oil_inlet_thickness=none", stem="b")
+    np.testing.assert_array_equal(back["cof"], flooded["cof"])
+
+
+def test_starved_layer_errors_say_what_is_wrong(tmp_path):
+    for bad, what in (("0", "oil_inlet_thickness"), ("thin", "must be a number")):
+        r = CliRunner().invoke(
+            model,
+            ["traction", "--set", "table_6_3_l1", "--speed-kmh", "80", "--set-param",
+             f"oil_inlet_thickness={bad}", "--out-dir", str(tmp_path)],
+        )
+        assert r.exit_code != 0 and what in r.output, r.output
+    r = CliRunner().invoke(
+        model,
+        ["traction", "--set", "table_6_2_h1", "--speed-kmh", "80", "--set-param",
+         "oil_inlet_thickness=1e-6", "--out-dir", str(tmp_path)],
+    )
+    assert r.exit_code != 0 and "BL layer" in r.output, r.output
+    assert "oil_inlet_thickness" in run(["traction", "--help"]).output
