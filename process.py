@@ -239,7 +239,7 @@ def _extra_sections(out_dir: Path, result: CampaignResult, notify) -> list:
     predicted from the spectral cameras when ``trispec-process spectra predict`` has
     written it into OUT (its model file says which model and when)."""
     sections = []
-    if result.predictions is not None and len(result.predictions):
+    if result.predictions is not None:
         sections.append(("Predictions for trains", predictions_html(result.predictions)))
     csv_path, model_path = out_dir / "spectral_friction.csv", out_dir / "spectral_model.json"
     if csv_path.is_file() and model_path.is_file():

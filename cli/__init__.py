@@ -11,6 +11,8 @@ each command imports the library it wraps inside its body, so
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 
 import click
 
@@ -46,6 +48,39 @@ class LazyGroup(click.Group):
             return None
         module, attr = COMMANDS[name][0].split(":")
         return getattr(importlib.import_module(module), attr)
+
+    def invoke(self, ctx):
+        """Run the command; the last line of defence against tracebacks.
+
+        A command handles the errors it knows (with their own exit codes).  What still
+        escapes ends here in one line and a documented exit code: an OSError (OUT
+        read-only, disk full, a name too long) names the file, exit 2; Ctrl-C exits 130;
+        any other exception is said in one bounded line, exit 2 (``TRISPEC_DEBUG=1``
+        shows the traceback instead, for a bug report).
+        """
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
+            raise
+        except KeyboardInterrupt:
+            click.echo("interrupted (files already finished are kept; nothing is "
+                       "half-written)", err=True)
+            sys.exit(130)
+        except OSError as exc:
+            if os.environ.get("TRISPEC_DEBUG"):
+                raise
+            where = f"{exc.filename}: " if exc.filename else ""
+            click.echo(f"error: {where}{exc.strerror or exc}", err=True)
+            sys.exit(2)
+        except Exception as exc:  # noqa: BLE001 - see the docstring
+            if os.environ.get("TRISPEC_DEBUG"):
+                raise
+            text = " ".join(str(exc).split()) or type(exc).__name__
+            if len(text) > 500:
+                text = text[:500] + " ..."
+            click.echo(f"error: {text} ({type(exc).__name__}; TRISPEC_DEBUG=1 shows "
+                       "where)", err=True)
+            sys.exit(2)
 
     def format_commands(self, ctx, formatter):
         """The command list of ``--help`` from the short helps, importing nothing."""

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import sys
+
 import click
 
 
 @click.command()
 @click.argument("out", type=click.Path(file_okay=False, path_type=Path))
-@click.option("--seed", type=int, default=1, show_default=True)
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=1, show_default=True)
 @click.option("--nights", type=click.IntRange(1, 100), default=2, show_default=True)
 @click.option("--runs-per-night", type=click.IntRange(1, 100), default=2, show_default=True)
 @click.option("--duration-s", type=click.FloatRange(10, 6 * 3600), default=120.0,
@@ -85,8 +87,18 @@ def simulate(out, seed, nights, runs_per_night, duration_s, realities, video, st
         bar.overall("runs", 0, total)
         bar("simulate", 0, total)
         watcher.start()
+    from ..simulator import SimulatorError
+
     try:
         res = simulate_campaign(out, cfg)
+    except SimulatorError as exc:
+        bar.close()
+        raise click.UsageError(str(exc)) from None
+    except KeyboardInterrupt:
+        bar.close()
+        click.echo(f"interrupted: {out} holds an incomplete campaign; remove it before "
+                   "simulating into it again", err=True)
+        sys.exit(130)
     finally:
         stop.set()
         if watcher.is_alive():

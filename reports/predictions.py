@@ -142,6 +142,11 @@ def _detection_html(t: pd.DataFrame) -> str:
     if d.empty:
         return '<p class="note">No classified curves with a fit: no detection figures.</p>'
     q = d.set_index("quantity")["value"]
+    thr = q.get("threshold")
+    if thr is None or not np.isfinite(float(thr)):
+        return ('<p class="note">The detector cannot be calibrated: the classified curves '
+                f"({_fmt(d['n'].max(), '{:.0f}')}) are not of both kinds, low and not low "
+                "(a threshold needs both).</p>")
     conf = _html_table(
         ["", "called low", "called not low"],
         [
@@ -351,10 +356,13 @@ def predictions_kml_layer(table: pd.DataFrame, classifier: pd.DataFrame, *, visi
         name="predictions: low-friction detector at 1 % slip",
         points=points,
         description=html.escape(
-            f"A curve is called low where its COF at 1 % slip is below {thr:.4f} (thesis "
-            "7.3.2.2). Red: low, detected; orange: low, missed; magenta: called low, is "
-            "not; green: not low. Braking gain of a WSP at 5 % instead of 15 % in each "
-            "balloon (7.3.2.1)."
+            (f"A curve is called low where its COF at 1 % slip is below {thr:.4f} (thesis "
+             "7.3.2.2). Red: low, detected; orange: low, missed; magenta: called low, is "
+             "not; green: not low. "
+             if np.isfinite(thr) else
+             "No low curves, or no curves that are not low: the low-friction detector "
+             "at 1 % slip (thesis 7.3.2.2) cannot be calibrated on this campaign. ")
+            + "Braking gain of a WSP at 5 % instead of 15 % in each balloon (7.3.2.1)."
         ),
         visible=visible,
     )

@@ -557,6 +557,11 @@ def files_html(out_dir) -> str:
              ("campaign.kml", "KML (links the files beside it)"),
              ("classifier.csv", "one row per cycle"), ("runs.csv", "one row per run"),
              ("rheology.csv", "inverted layer parameters"),
+             ("predictions.csv", "predictions for trains: full-size wheel, braking, "
+                                 "low-friction detection, temperature"),
+             ("spectral_friction.csv", "friction class predicted from the spectral "
+                                       "cameras, per frame"),
+             ("spectral.kmz", "the spectral prediction along the track"),
              ("provenance.json", "software, configuration, calibration per run"),
              ("class_table.csv", "Table 5.3"), ("class_shares.csv", "Fig. 5.25"))
     items = [f"<li>{_link('../' + n, n)}: {html.escape(d)}</li>" for n, d in names

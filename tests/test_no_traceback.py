@@ -130,3 +130,31 @@ def test_unreadable_run_toml_warns_and_long_header_is_bounded(tmp_path):
     assert runs_csv["warnings"].str.contains("run.toml unreadable").any()
     assert runs_csv["error"].str.len().max() < 2000, runs_csv["error"].str.len().max()
     assert len(res.output) < 20_000
+
+
+def test_last_line_of_defence_for_every_command(tmp_path, monkeypatch):
+    """What a command does not handle ends in one bounded line and exit 2 (an OSError
+    names its file); Ctrl-C in simulate says what is left behind and exits 130."""
+    import errno
+
+    import trispec.simulator as sim
+
+    def boom(*a, **k):
+        raise RuntimeError("deep inside: " + "x" * 5000)
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "f.log"))
+
+    def ctrl_c(*a, **k):
+        raise KeyboardInterrupt
+
+    for func, code, words in ((boom, 2, "deep inside"), (full, 2, "No space left"),
+                              (ctrl_c, 130, "incomplete campaign")):
+        monkeypatch.setattr(sim, "simulate_campaign", func)
+        res = CliRunner().invoke(cli, ["simulate", str(tmp_path / "s"), "-q"])
+        _no_traceback(res)
+        assert res.exit_code == code and words in res.output, res.output
+        assert max(len(ln) for ln in res.output.splitlines()) < 700, res.output
+    monkeypatch.setattr(sim, "simulate_campaign", full)
+    assert str(tmp_path / "f.log") in CliRunner().invoke(
+        cli, ["simulate", str(tmp_path / "s"), "-q"]).output

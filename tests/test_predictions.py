@@ -402,3 +402,17 @@ def test_predictions_kml_layer_goes_into_the_kmz(table):
     names = [f.findtext("k:name", namespaces=ns) for f in root.iter(f"{{{ns['k']}}}Folder")]
     assert layer.name in names
     assert len(root.findall(".//k:Placemark", ns)) >= 28
+
+
+def test_no_low_curves_says_the_detector_cannot_be_calibrated():
+    """A campaign without low curves has no detection threshold: the report and the
+    KMZ layer say so instead of printing blanks and 'nan'."""
+    df = _classifier()
+    df = df[df["friction_class"] != "low"].reset_index(drop=True)
+    t = predictions_table(df)
+    html_text = predictions_html(t)
+    assert "cannot be calibrated" in html_text and "below <b>nan" not in html_text
+    from trispec.reports.predictions import predictions_kml_layer
+
+    layer = predictions_kml_layer(t, df)
+    assert "cannot be calibrated" in layer.description and "nan" not in layer.description
