@@ -70,7 +70,10 @@ __all__ = [
     "fit_model",
     "frame_features",
     "frame_layout",
+    "check_out_matches",
     "load_model",
+    "model_warning",
+    "refuse_inside",
     "run_frame_features",
     "save_model",
     "training_set",
@@ -220,13 +223,33 @@ def _cache_key(run_path: Path, camera: int, n_bands: int) -> str:
     return "|".join(parts)
 
 
+def refuse_inside(path: Path, roots, what: str) -> None:
+    """Raise :class:`SpectralError` if ``path`` is, lies inside or contains one of the
+    campaign directories ``roots`` (symbolic links resolved on both sides): nothing is
+    ever written into a raw campaign.
+    """
+    p = Path(path).resolve()
+    for r in roots:
+        c = Path(r).resolve()
+        if p == c or c in p.parents or p in c.parents:
+            raise SpectralError(f"refusing to write {what} {path} (resolves to {p}): it "
+                                f"lies inside the campaign {r} (or is or contains it); "
+                                "nothing is written into a campaign.")
+
+
 def cached_frame_features(run_path: Path, camera: int, cache_file: Path | None,
-                          n_bands: int = N_BANDS, notes: list | None = None) -> dict | None:
+                          n_bands: int = N_BANDS, notes: list | None = None,
+                          campaign: Path | None = None) -> dict | None:
     """:func:`run_frame_features` of every frame, kept in ``cache_file`` (an ``.npz``
     outside the campaign) and reused while the log and segments are unchanged (same
-    sizes and modification times).  The cache holds plain arrays (no pickle).
+    sizes and modification times).  The cache holds plain arrays (no pickle).  The
+    cache file is never written inside ``campaign`` (nor inside ``run_path``): the
+    resolved path is checked before writing (:func:`refuse_inside`).
     """
     notes = notes if notes is not None else []
+    if cache_file is not None:
+        refuse_inside(cache_file, [run_path] + ([campaign] if campaign is not None else []),
+                      "the feature cache")
     key = _cache_key(run_path, camera, n_bands)
     if cache_file is not None and Path(cache_file).is_file():
         try:
@@ -435,7 +458,8 @@ def training_set(pairs, n_bands: int = N_BANDS, notes: list | None = None,
                 if use_cache:
                     rn = []
                     per[cam] = cached_frame_features(path, cam, cache_path(out_dir, night, run,
-                                                                           cam), n_bands, rn)
+                                                                           cam), n_bands, rn,
+                                                     campaign)
                     notes.extend(f"{night}/{run}: {t}" for t in rn)
                     continue
                 wanted = []
@@ -670,6 +694,7 @@ class SpectralModel:
     n_bands: int
     provenance: dict
     evaluation: dict
+    source: str = ""  # the file it was loaded from ("" when fitted in this process)
 
     def predict(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Class, probabilities over :data:`CLASSES` and COF for rows of ``X``.
@@ -803,7 +828,10 @@ def _load_est(d: dict | None, where: str):
         if not shapes_ok:
             raise SpectralError(f"{where}: inconsistent array shapes.")
         return est
-    except (KeyError, TypeError, ValueError) as exc:
+    except KeyError as exc:
+        raise SpectralError(f"{where}: incomplete estimator, key {exc.args[0]!r} "
+                            "missing.") from None
+    except (TypeError, ValueError, AttributeError) as exc:
         if isinstance(exc, SpectralError):
             raise
         raise SpectralError(f"{where}: malformed estimator ({exc!r}).") from None
@@ -829,7 +857,12 @@ def save_model(m: SpectralModel, path: Path) -> None:
 
 
 def load_model(path: Path) -> SpectralModel:
-    """Load a model written by :func:`save_model`; nothing in the file is executed."""
+    """Load a model written by :func:`save_model`; nothing in the file is executed.
+
+    Every error names the file and what is missing or inconsistent: the keys of the
+    document, the feature columns against ``n_bands`` and the cameras, and the number
+    of features each estimator expects against the number of columns.
+    """
     path = Path(path)
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
@@ -837,22 +870,126 @@ def load_model(path: Path) -> SpectralModel:
         raise SpectralError(f"{path}: not a readable model file ({exc}).") from None
     if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
         raise SpectralError(f"{path}: not a trispec spectral model (format key).")
-    if doc.get("format_version") != 1 or \
-            doc.get("feature_definition", {}).get("version") != FEATURE_VERSION:
+    missing = [k for k in ("format_version", "feature_definition", "classifier",
+                           "provenance", "evaluation") if k not in doc]
+    if missing:
+        raise SpectralError(f"{path}: incomplete spectral model, missing "
+                            f"{', '.join(missing)}.")
+    fd = doc["feature_definition"]
+    if not isinstance(fd, dict):
+        raise SpectralError(f"{path}: feature_definition is not an object.")
+    missing = [k for k in ("version", "n_bands", "columns") if k not in fd]
+    if missing:
+        raise SpectralError(f"{path}: incomplete spectral model, feature_definition lacks "
+                            f"{', '.join(missing)}.")
+    if doc.get("format_version") != 1 or fd.get("version") != FEATURE_VERSION:
         raise SpectralError(f"{path}: model format or feature version not supported by "
                             f"trispec-process {__version__}.")
-    fd = doc["feature_definition"]
+    try:
+        n_bands, cols = int(fd["n_bands"]), [str(c) for c in fd["columns"]]
+    except (TypeError, ValueError):
+        raise SpectralError(f"{path}: feature_definition n_bands/columns malformed.") from None
+    cams = [c for c in CAMERAS if feature_names([c], n_bands)[0] in cols]
+    if not cols or cols != feature_names(cams, n_bands):
+        raise SpectralError(f"{path}: feature columns {cols[:3]}... ({len(cols)}) are not "
+                            f"the {n_bands} bands of camera(s) vis/nir this version computes.")
     clf = _load_est(doc.get("classifier"), f"{path}: classifier")
     if clf is None:
         raise SpectralError(f"{path}: no classifier.")
-    return SpectralModel(clf, _load_est(doc.get("regressor"), f"{path}: regressor"),
-                         list(fd["columns"]), int(fd["n_bands"]), doc.get("provenance", {}),
-                         doc.get("evaluation", {}))
+    reg = _load_est(doc.get("regressor"), f"{path}: regressor")
+    for name, est in (("classifier", clf), ("regressor", reg)):
+        if est is not None and int(est.n_features_in_) != len(cols):
+            raise SpectralError(f"{path}: the {name} expects {int(est.n_features_in_)} "
+                                f"features but the model lists {len(cols)} columns.")
+    prov, ev = doc["provenance"], doc["evaluation"]
+    if not isinstance(prov, dict) or not isinstance(ev, dict):
+        raise SpectralError(f"{path}: provenance and evaluation must be objects.")
+    return SpectralModel(clf, reg, cols, n_bands, prov, ev, str(path))
+
+
+def model_warning(model: SpectralModel) -> str | None:
+    """Why the model's predictions should not be trusted, or ``None``.
+
+    A model whose grouped cross-validation could not run (one night), was not
+    recorded, or whose balanced accuracy is not shown better than chance (permutation
+    p >= 0.05, or no permutation test) predicts classes that mean nothing known.
+    """
+    ev = model.evaluation or {}
+    if not ev:
+        return "the model carries no evaluation: its accuracy is unknown"
+    if not ev.get("possible"):
+        return f"the model was not evaluated ({ev.get('reason', 'no reason given')})"
+    if ev.get("chance_level"):
+        p = (ev.get("permutation") or {}).get("p_value")
+        if p is None:
+            return ("the model is not shown better than chance: no permutation test was "
+                    "run (trained with --permutations 0)")
+        return (f"the model is at chance level (balanced accuracy "
+                f"{ev.get('balanced_accuracy', float('nan')):.3f}, permutation p = {p:.3f}):"
+                " its spectra do not separate the classes on the training nights")
+    return None
+
+
+def check_out_matches(campaign: Path, out_dir: Path, require_manifest: bool = True,
+                      hash_limit: int = 1 << 20, notes: list | None = None) -> None:
+    """Refuse an OUT that was not made from ``campaign``.
+
+    ``OUT/manifest.json`` (written by ``trispec-process run``) holds, per run, the size
+    and SHA-256 of every input file by path relative to the campaign.  Every such file
+    present in ``campaign`` is compared by size, and by content hash when it is at most
+    ``hash_limit`` bytes (the logs: cheap; the video segments are compared by size
+    only).  Raises :class:`SpectralError` naming the first mismatching file, when no
+    file of the manifest exists in the campaign, or when the manifest is missing or
+    unreadable (unless ``require_manifest`` is false: then a note says it was not
+    checked).
+    """
+    import hashlib
+
+    notes = notes if notes is not None else []
+    path = Path(out_dir) / "manifest.json"
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+        runs = doc["runs"]
+        if not isinstance(runs, dict):
+            raise TypeError
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError) as exc:
+        why = "missing" if isinstance(exc, FileNotFoundError) else f"unreadable ({exc!r})"
+        if require_manifest:
+            raise SpectralError(f"{path}: {why}, so {out_dir} cannot be checked to belong "
+                                f"to {campaign}; give --no-check to train anyway.") from None
+        notes.append(f"{path}: {why}; {out_dir} not checked against {campaign} (--no-check)")
+        return
+    root = Path(campaign)
+    compared = 0
+    for run_id, entry in sorted(runs.items()):
+        inputs = entry.get("inputs") if isinstance(entry, dict) else None
+        for rel, rec in sorted((inputs or {}).items()):
+            f = root / rel
+            if not isinstance(rec, dict) or not isinstance(rec.get("size"), int) \
+                    or rec["size"] < 0 or not f.is_file():
+                continue  # unreadable or refused when processed, or absent here
+            size = f.stat().st_size
+            if rec.get("size") != size:
+                raise SpectralError(f"{out_dir} was not made from {campaign}: {f} has "
+                                    f"{size} bytes, {path} records {rec.get('size')} "
+                                    f"(run {run_id}).")
+            sha = str(rec.get("sha256", ""))
+            if size <= hash_limit and len(sha) == 64:
+                h = hashlib.sha256(f.read_bytes()).hexdigest()
+                if h != sha:
+                    raise SpectralError(f"{out_dir} was not made from {campaign}: {f} "
+                                        f"differs from the file {path} records (SHA-256, "
+                                        f"run {run_id}).")
+            compared += 1
+    if compared == 0:
+        raise SpectralError(f"{out_dir} was not made from {campaign}: none of the input "
+                            f"files {path} records exists in the campaign.")
 
 
 # ----------------------------------------------------------------------------- predict
 def predict_run(run_path: Path, model: SpectralModel, notes: list | None = None,
-                cache: dict | None = None) -> pd.DataFrame | None:
+                cache: dict | None = None, campaign: Path | None = None
+                ) -> pd.DataFrame | None:
     """Predict every frame of a run (the camera of the model's first feature sets
     the frame grid; the other camera's nearest frame within 60 ms joins it).
 
@@ -864,11 +1001,14 @@ def predict_run(run_path: Path, model: SpectralModel, notes: list | None = None,
     tags = {v: k for k, v in CAMERAS.items()}
     cams = []
     for f in model.features:
-        c = tags[f.split("_")[0]]
+        c = tags.get(f.split("_")[0])
+        if c is None:
+            raise SpectralError(f"{model.source or 'the model'}: feature column {f!r} "
+                                f"names no camera ({', '.join(tags)}).")
         if c not in cams:
             cams.append(c)
     cache = cache or {}
-    per = {c: cached_frame_features(run_path, c, cache.get(c), model.n_bands, notes)
+    per = {c: cached_frame_features(run_path, c, cache.get(c), model.n_bands, notes, campaign)
            for c in cams}
     if any(v is None for v in per.values()):
         return None
@@ -897,7 +1037,11 @@ def predict_run(run_path: Path, model: SpectralModel, notes: list | None = None,
         for j_, nm in enumerate(names):
             cols[nm] = vals[:, j_]
     df = pd.concat([df, pd.DataFrame(cols)], axis=1)
-    cls, proba, cof = model.predict(df[model.features].to_numpy(float))
+    try:
+        cls, proba, cof = model.predict(df[model.features].to_numpy(float))
+    except ValueError as exc:
+        raise SpectralError(f"{model.source or 'the model'}: cannot be applied to the "
+                            f"features of {run_path}: {exc}") from None
     df["predicted_class"] = cls
     for j_, c in enumerate(CLASSES):
         df[f"p_{c}"] = proba[:, j_]
@@ -956,7 +1100,7 @@ def predict_campaign(campaign: Path, out_dir: Path, model: SpectralModel,
     for (night, run), path in sorted(_run_dirs(Path(campaign)).items()):
         rn = []
         df = predict_run(path, model, rn,
-                         {c: cache_path(out_dir, night, run, c) for c in CAMERAS})
+                         {c: cache_path(out_dir, night, run, c) for c in CAMERAS}, campaign)
         notes.extend(f"{night}/{run}: {t}" for t in rn)
         if df is None:
             continue

@@ -380,3 +380,147 @@ def test_simulate_cli_writes_spectral_scenes(tmp_path):
 
     assert json.loads((out / "truth" / "config.json").read_text())["config"]["spectral_scene"] == \
         "layers_no_information"
+
+
+# ------------------------------------------------------------------ hostile use of the CLI
+def _spectra(*args):
+    return CliRunner().invoke(cli, ["spectra", *map(str, args)])
+
+
+def _copy_out(out: Path, dst: Path) -> Path:
+    """OUT without the spectral prediction outputs (the feature cache is kept)."""
+    shutil.copytree(out, dst, ignore=shutil.ignore_patterns("spectral_*", "spectral.kmz"))
+    return dst
+
+
+def test_model_file_errors_name_the_file_and_what_is_missing(informative, tmp_path):
+    ds = informative.assign(start_utc="", lat=np.nan, lon=np.nan, curve_id="x")
+    m = sp.fit_model(ds, ["synthetic"], n_permutations=0)
+    # no permutation test: not shown better than chance, and said so
+    assert m.evaluation["possible"] and "no permutation test" in sp.model_warning(m)
+    one = sp.fit_model(ds[ds["night"] == "night0"], ["synthetic"], n_permutations=0)
+    assert "not evaluated" in sp.model_warning(one)
+    good = tmp_path / "m.json"
+    sp.save_model(m, good)
+    doc = json.loads(good.read_text())
+    bad = tmp_path / "bad.json"
+
+    def err(d):
+        bad.write_text(json.dumps(d))
+        with pytest.raises(sp.SpectralError) as ei:
+            sp.load_model(bad)
+        assert str(bad) in str(ei.value)
+        return str(ei.value)
+
+    assert "missing feature_definition" in err({k: v for k, v in doc.items()
+                                                if k != "feature_definition"})
+    fd = dict(doc["feature_definition"], columns=doc["feature_definition"]["columns"][:3])
+    assert "columns" in err(dict(doc, feature_definition=fd))
+    # consistent columns (vis only) but estimators for 24 features: the shape mismatch
+    fd = dict(doc["feature_definition"], columns=sp.feature_names([2]))
+    assert "expects 24 features" in err(dict(doc, feature_definition=fd))
+    clf = {k: v for k, v in doc["classifier"].items() if k != "scale"}
+    assert "'scale' missing" in err(dict(doc, classifier=clf))
+    # the cache is never written inside the run it describes
+    run = tmp_path / "campaign" / "night" / "run"
+    run.mkdir(parents=True)
+    with pytest.raises(sp.SpectralError, match="inside the campaign"):
+        sp.cached_frame_features(run, 2, run / "cache.npz")
+    with pytest.raises(sp.SpectralError, match="inside the campaign"):
+        sp.cached_frame_features(run, 2, tmp_path / "campaign" / "c.npz",
+                                 campaign=tmp_path / "campaign")
+    assert [p.name for p in (tmp_path / "campaign").rglob("*")] == ["night", "run"]
+
+
+@pytest.mark.slow
+def test_train_refuses_paths_inside_the_campaign_and_duplicate_pairs(e2e, tmp_path):
+    camp, out = e2e["res"].campaign_dir, e2e["out"]
+    m = tmp_path / "m.json"
+    link = tmp_path / "link"
+    link.symlink_to(camp, target_is_directory=True)
+    for o, model in ((camp / "sub", m), (link / "sub", m), (out, link / "m.json"),
+                     (out, camp / "night.eval")):
+        r = _spectra("train", camp, o, "-o", model)
+        assert r.exit_code == 2 and "inside the campaign" in r.output, r.output
+    r = _spectra("train", camp, out, link, out, "-o", m)  # the same pair, once via a link
+    assert r.exit_code == 2 and "given twice" in r.output
+    assert not m.exists() and _digest(camp) == e2e["before"]
+
+
+@pytest.mark.slow
+def test_train_refuses_to_overwrite_a_pipeline_output(e2e, tmp_path):
+    camp, out = e2e["res"].campaign_dir, e2e["out"]
+    before = (out / "classifier.csv").read_bytes()
+    r = _spectra("train", camp, out, "-o", out / "classifier.csv")
+    assert r.exit_code == 2 and "pipeline output" in r.output
+    assert (out / "classifier.csv").read_bytes() == before
+    other = tmp_path / "notes.json"
+    other.write_text('{"mine": 1}\n')
+    r = _spectra("train", camp, out, "-o", other)
+    assert r.exit_code == 2 and "not a trispec spectral model" in r.output
+    assert other.read_text() == '{"mine": 1}\n'
+    assert not (tmp_path / "notes.eval.json").exists()
+
+
+@pytest.mark.slow
+def test_train_checks_that_out_was_made_from_the_campaign(e2e, tmp_path):
+    camp = e2e["res"].campaign_dir
+    out = _copy_out(e2e["out"], tmp_path / "out")
+    man = json.loads((out / "manifest.json").read_text())
+    run_id = sorted(man["runs"])[0]
+    inputs = man["runs"][run_id]["inputs"]
+    big = next(k for k in sorted(inputs) if k.endswith(".avi"))
+    small = next(k for k in sorted(inputs) if k.endswith("adcs.log"))
+    m = tmp_path / "m.json"
+    for key, field, value in ((big, "size", inputs[big]["size"] + 1),
+                              (small, "sha256", "0" * 64)):
+        doc = json.loads(json.dumps(man))
+        doc["runs"][run_id]["inputs"][key][field] = value
+        (out / "manifest.json").write_text(json.dumps(doc))
+        r = _spectra("train", camp, out, "-o", m)
+        assert r.exit_code == 2 and "not made from" in r.output, r.output
+        assert str(camp / key) in r.output  # names the mismatching file
+    (out / "manifest.json").unlink()
+    r = _spectra("train", camp, out, "-o", m)
+    assert r.exit_code == 2 and "--no-check" in r.output and "missing" in r.output
+    assert not m.exists()
+    # --no-check trains, says what was not checked; --permutations 0: "not tested"
+    r = _spectra("train", camp, out, "-o", m, "--no-check", "--permutations", "0")
+    assert r.exit_code == 0, r.output
+    assert "not checked" in r.output and "WARNING" in r.output
+    md = m.with_name("m.eval.md").read_text()
+    assert "not tested" in md and "p = " not in md
+    # the model is not shown better than chance: predict says so loudly, everywhere
+    r = _spectra("predict", camp, out, "--model", m)
+    assert r.exit_code == 0, r.output
+    assert "WARNING" in r.stderr and "not shown better than chance" in r.stderr
+    assert "not shown better than chance" in json.loads(
+        (out / "spectral_model.json").read_text())["warning"]
+    with zipfile.ZipFile(out / "spectral.kmz") as z:
+        desc = ET.fromstring(z.read("doc.kml")).find(
+            "k:Document/k:description", {"k": "http://www.opengis.net/kml/2.2"}).text
+    assert desc.startswith("WARNING") and "m.json" in desc
+    assert _digest(camp) == e2e["before"]
+
+
+@pytest.mark.slow
+def test_interrupted_train_and_predict_leave_nothing_half_written(e2e, tmp_path,
+                                                                  monkeypatch):
+    import trispec.cli.spectra as cs
+    import trispec.reports.spectral as rs
+
+    camp = e2e["res"].campaign_dir
+    out = _copy_out(e2e["out"], tmp_path / "out")
+
+    def ctrl_c(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rs, "build_spectral_kml", ctrl_c)  # inside the KMZ writer
+    r = _spectra("predict", camp, out, "--model", e2e["model"])
+    assert r.exit_code == 130 and "interrupted" in r.stderr, r.output
+    assert not (out / "spectral.kmz").exists() and not (out / "spectral_model.json").exists()
+    monkeypatch.setattr(cs, "_eval_markdown", ctrl_c)  # between evaluation and model
+    m = tmp_path / "models" / "m.json"
+    r = _spectra("train", camp, out, "-o", m, "--permutations", "0")
+    assert r.exit_code == 130 and "interrupted" in r.stderr and not m.exists()
+    assert not [p for p in tmp_path.rglob("*.tmp")]  # no temporary file left behind
