@@ -35,6 +35,211 @@ def _keys_help(keys: dict[str, str]) -> str:
     return "\n\n".join(f"  {k}: {v}" for k, v in keys.items())
 
 
+def _check_stem(ctx, param, value):
+    """``--stem``: a plain file name (no folder, not hidden, not empty)."""
+    v = str(value)
+    if not v.strip() or "/" in v or "\\" in v or v.startswith(".") or "\0" in v:
+        raise click.BadParameter(
+            f"must be a plain file name (no '/' or '\\', not empty, not starting with '.'), "
+            f"got {value!r}; the folder is --out-dir."
+        )
+    return v
+
+
+#: Strings --set-param heating=... accepts (case-insensitive).
+_BOOLEANS = {"true": True, "1": True, "yes": True, "false": False, "0": False, "no": False}
+
+#: String-valued parameters and their allowed values.
+_STRING_KEYS = {"approximation": ("exact", "reussner"), "model": ("bl", "eyring", "maxwell")}
+
+#: Parameters that must be > 0 where given (SI units; inf allowed only where listed).
+_POSITIVE = {
+    "radius_x",
+    "radius_y",
+    "normal_load",
+    "reduced_modulus",
+    "viscosity",
+    "eyring_stress",
+    "summit_density",
+    "summit_radius",
+    "summit_std",
+    "surface_std",
+    "elastic_plastic_slip",
+    "viscosity_infinity",
+    "roelands_reference_pressure",
+    "pressure_viscosity",
+    "eyring_reference_pressure",
+    "eyring_reference_velocity",
+    "boundary_friction",
+    "shear_modulus",
+    "oil_inlet_thickness",
+    "pressure_viscosity_index",
+    "temperature_viscosity_index",
+}
+
+#: Parameters where inf has a meaning (a flat direction, Eyring without elasticity,
+#: a fully flooded inlet).
+_INF_OK = {"radius_x", "radius_y", "shear_modulus", "oil_inlet_thickness"}
+
+#: Keys of a parameter file that document, not parametrise.
+_DOC_KEYS = {"name", "source", "units", "description"}
+
+
+def _check_value(key, value, where="--set-param"):
+    """Refuse a parameter value that makes no physical sense, naming the key."""
+    if value is None or isinstance(value, str) or isinstance(value, bool):
+        return
+    v = float(value)
+    if math.isnan(v) or (math.isinf(v) and key not in _INF_OK):
+        raise click.BadParameter(f"{key} must be finite, got {value!r}.", param_hint=where)
+    if key in _POSITIVE and not v > 0:
+        raise click.BadParameter(f"{key} must be > 0, got {value!r}.", param_hint=where)
+    if key == "inlet_temperature" and not v > -273.15:
+        raise click.BadParameter(
+            f"{key} [degC] must be above absolute zero (-273.15), got {value!r}.",
+            param_hint=where,
+        )
+
+
+def _parse_override(item):
+    """One ``--set-param KEY=VALUE``: (key, value) with the value typed by its key."""
+    if "=" not in item:
+        raise click.BadParameter(f"expects KEY=VALUE, got {item!r}.", param_hint="--set-param")
+    key, value = (t.strip() for t in item.split("=", 1))
+    if not key:
+        raise click.BadParameter(f"no key in {item!r}.", param_hint="--set-param")
+    if not value:
+        raise click.BadParameter(f"{key}: no value (KEY=VALUE).", param_hint="--set-param")
+    if key == "heating":
+        if value.lower() not in _BOOLEANS:
+            raise click.BadParameter(
+                f"heating must be true/false/1/0/yes/no, got {value!r}.", param_hint="--set-param"
+            )
+        return key, _BOOLEANS[value.lower()]
+    if key in _STRING_KEYS:
+        if value.lower() not in _STRING_KEYS[key]:
+            raise click.BadParameter(
+                f"{key} must be one of {', '.join(_STRING_KEYS[key])}, got {value!r}.",
+                param_hint="--set-param",
+            )
+        return key, value.lower()
+    if value.lower() == "none":
+        return key, None
+    try:
+        v = float(value)
+    except ValueError:
+        raise click.BadParameter(
+            f"{key} must be a number (SI units), got {value!r}.", param_hint="--set-param"
+        ) from None
+    _check_value(key, v)
+    return key, v
+
+
+def _read_params_file(path) -> dict:
+    """A ``--params`` TOML file, checked for shape; errors name the file (and line or key).
+
+    ``sets`` may be a list of set names or one name as a string.  Every other top-level
+    value must be a number, a boolean ``heating``, one of the string parameters, a
+    documentation string (name, source, units, description) or the ``roughness`` table.
+    """
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.loads(fh.read().decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise click.BadParameter(
+            f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start}).", param_hint="--params"
+        ) from None
+    except tomllib.TOMLDecodeError as exc:
+        import re
+
+        msg = str(exc)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+        if m:
+            msg = f"line {m.group(1)}: {msg[: m.start()].strip()} (column {m.group(2)})"
+        raise click.BadParameter(
+            f"{path}, {msg}" if m else f"{path}: {msg}", param_hint="--params"
+        ) from None
+    sets = data.get("sets", [])
+    if isinstance(sets, str):
+        sets = [sets]
+    if not (isinstance(sets, list) and all(isinstance(s, str) for s in sets)):
+        raise click.BadParameter(
+            f"{path}: sets: must be a list of set names (or one name), got {sets!r}.",
+            param_hint="--params",
+        )
+    data["sets"] = sets
+    for key, v in data.items():
+        if key in ("sets", "roughness") or key in _DOC_KEYS:
+            if key == "roughness" and not isinstance(v, dict):
+                raise click.BadParameter(
+                    f"{path}: roughness: must be a table.", param_hint="--params"
+                )
+            continue
+        if key == "heating":
+            ok = isinstance(v, bool)
+        elif key in _STRING_KEYS:
+            ok = isinstance(v, str) and v in _STRING_KEYS[key]
+        else:
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+        if not ok:
+            kind = type(v).__name__.replace("dict", "table").replace("list", "array")
+            want = (
+                "true or false"
+                if key == "heating"
+                else " or ".join(_STRING_KEYS[key])
+                if key in _STRING_KEYS
+                else "a number (SI units)"
+            )
+            raise click.BadParameter(
+                f"{path}: {key}: must be {want}, got a {kind} {v!r}.", param_hint="--params"
+            )
+        try:
+            _check_value(key, v, where="--params")
+        except click.BadParameter as exc:
+            raise click.BadParameter(f"{path}: {exc.message}", param_hint="--params") from None
+    return data
+
+
+def _require_finite(name, *arrays):
+    """Refuse to write a curve whose values are not finite (the model left its domain)."""
+    import numpy as np
+
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        if not np.all(np.isfinite(a)):
+            raise click.ClickException(
+                f"the model gave {int(np.sum(~np.isfinite(a)))} non-finite value(s) of {name} "
+                "for these parameters; nothing written. Check the parameter values."
+            )
+
+
+def _write_pair(csv_path, write_csv, png_path, write_png):
+    """Write the CSV and the PNG: both or neither.
+
+    Each is written to a temporary in its folder (``trispec.atomic.atomic_path``); the
+    PNG is renamed into place first, then the CSV; if that second rename fails, the
+    PNG is removed again, so a reader never finds one without the other.
+    """
+    import contextlib
+
+    from trispec.atomic import atomic_path
+
+    png_done = False
+    try:
+        with atomic_path(csv_path) as tmp_csv:
+            write_csv(tmp_csv)
+            with atomic_path(png_path) as tmp_png:
+                write_png(tmp_png)
+            png_done = True
+    except BaseException:
+        if png_done:
+            with contextlib.suppress(OSError):
+                png_path.unlink()
+        raise
+
+
 @click.group(name="model")
 def model():
     """Run the mixed-lubrication friction model of the thesis (Hertz, EHL, asperities)."""
@@ -121,9 +326,12 @@ CURVE_COLUMNS = {
 
 
 def _load_parameters(sets, params_file, overrides, load):
-    """Merge named sets, a TOML file and KEY=VALUE overrides into one TriboSystem."""
-    import tomllib
+    """Merge named sets, a TOML file and KEY=VALUE overrides into one TriboSystem.
 
+    Every value is checked where it is given (the key named): numbers finite, the
+    positive quantities > 0, temperatures above absolute zero; ``approximation`` is one
+    of its strings.
+    """
     from trispec.model.errors import ModelInputError
     from trispec.model.mixed import TriboSystem
     from trispec.model.parameters import merge_parameter_sets
@@ -131,25 +339,22 @@ def _load_parameters(sets, params_file, overrides, load):
     names = list(sets)
     file_params: dict = {}
     if params_file is not None:
-        with open(params_file, "rb") as fh:
-            file_params = tomllib.load(fh)
+        file_params = _read_params_file(params_file)
         names = list(file_params.pop("sets", [])) + names
     if not names and not file_params:
         names = ["table_3_1"]
     try:
         merged = merge_parameter_sets(*names, file_params)
-        given: dict = {}
-        for item in overrides:
-            if "=" not in item:
-                raise click.BadParameter(f"--set-param expects KEY=VALUE, got {item!r}.")
-            key, value = item.split("=", 1)
-            given[key.strip()] = None if value.strip().lower() == "none" else float(value)
+        given: dict = dict(_parse_override(item) for item in overrides)
         if load is not None:
+            _check_value("normal_load", load, where="--load")
             given["normal_load"] = load
         merged = merge_parameter_sets(merged, given)
         return TriboSystem.from_mapping(merged), merged
-    except (ModelInputError, ValueError, KeyError) as exc:
-        raise click.BadParameter(str(exc)) from exc
+    except (ModelInputError, ValueError, KeyError, TypeError) as exc:
+        if isinstance(exc, click.BadParameter):
+            raise
+        raise click.BadParameter(str(exc)[:500]) from None
 
 
 def _provenance(command: str, params: dict) -> list[str]:
@@ -176,8 +381,6 @@ def _write_curve(state, out_dir, stem, command, params, x_key):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from trispec.atomic import atomic_open, atomic_path
-
     out = Path(out_dir)
     cols = {
         "sum_velocity_m_s": state.sum_velocity,
@@ -191,14 +394,18 @@ def _write_curve(state, out_dir, stem, command, params, x_key):
         "friction_boundary_n": state.friction_boundary,
         "friction_hydrodynamic_n": state.friction_hydrodynamic,
     }
+    _require_finite("the coefficient of friction", state.coefficient_of_friction)
     csv_path = out / f"{stem}.csv"
-    with atomic_open(csv_path, "w") as fh:
-        for line in _provenance(command, params):
-            fh.write(line + "\n")
-        w = csv.writer(fh)
-        w.writerow(list(cols))
-        for row in zip(*(np.ravel(c) for c in cols.values()), strict=True):
-            w.writerow([f"{float(v):.9g}" for v in row])
+
+    def write_csv(tmp):
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            for line in _provenance(command, params):
+                fh.write(line + "\n")
+            w = csv.writer(fh)
+            w.writerow(list(cols))
+            for row in zip(*(np.ravel(c) for c in cols.values()), strict=True):
+                w.writerow([f"{float(v):.9g}" for v in row])
+
     png_path = out / f"{stem}.png"
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     x = np.ravel(cols[x_key])
@@ -214,10 +421,14 @@ def _write_curve(state, out_dir, stem, command, params, x_key):
     else:
         ax.set_xlabel("slip S [-]")
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    with atomic_path(png_path) as tmp:
-        fig.savefig(tmp, format="png", dpi=120)
-    plt.close(fig)
+    try:
+        with np.errstate(all="ignore"):
+            fig.tight_layout()
+        _write_pair(
+            csv_path, write_csv, png_path, lambda tmp: fig.savefig(tmp, format="png", dpi=120)
+        )
+    finally:
+        plt.close(fig)
     return csv_path, png_path
 
 
@@ -296,7 +507,13 @@ def _columns_help():
     show_default=True,
     help="Slide-to-roll ratio S [-] (2: simple sliding).",
 )
-@click.option("--stem", default="stribeck", show_default=True, help="Output file name stem.")
+@click.option(
+    "--stem",
+    default="stribeck",
+    show_default=True,
+    callback=_check_stem,
+    help="Output file name stem (a plain name; the folder is --out-dir).",
+)
 def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, slip, stem):
     """Write a Stribeck curve (help text in the decorator)."""
     import numpy as np
@@ -304,7 +521,7 @@ def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, 
     from trispec.model.errors import ConvergenceError, ModelInputError
     from trispec.model.mixed import stribeck_curve
 
-    if not 0 < v_min < v_max:
+    if not (0 < v_min < v_max and math.isfinite(v_max)):
         raise click.BadParameter(f"Need 0 < --v-min < --v-max, got {v_min} and {v_max}.")
     layer_names, _ = _layer_sets(sets, params_file)
     for name in layer_names:
@@ -317,9 +534,11 @@ def stribeck(sets, params_file, overrides, load, points, out_dir, v_min, v_max, 
         )
     system, params = _load_parameters(sets, params_file, overrides, load)
     try:
-        st = stribeck_curve(system, np.geomspace(v_min, v_max, points), slip)
+        # NaN/inf of the model are checked before writing; numpy's warnings are noise
+        with np.errstate(all="ignore"):
+            st = stribeck_curve(system, np.geomspace(v_min, v_max, points), slip)
     except (ModelInputError, ConvergenceError) as exc:
-        raise click.ClickException(str(exc)) from exc
+        raise click.ClickException(" ".join(str(exc).split())[:500]) from None
     csv_path, png_path = _write_curve(st, out_dir, stem, "stribeck", params, "sum_velocity_m_s")
     click.echo(f"wrote {csv_path} and {png_path}")
 
@@ -347,17 +566,13 @@ def _layer_sets(sets, params_file):
 
     names = list(sets)
     if params_file is not None:
-        import tomllib
-
-        with open(params_file, "rb") as fh:
-            names = list(tomllib.load(fh).get("sets", [])) + names
+        names = list(_read_params_file(params_file)["sets"]) + names
     return [n for n in names if n in LAYERS and n != "table_7_1"], names
 
 
 def _layer_rheology(names, all_names, params_file, overrides):
     """The LayerRheology of one chapter-6 set, with TOML keys and KEY=VALUE overrides."""
     import dataclasses
-    import tomllib
 
     from trispec.model.layer import LayerRheology, RheologyError
     from trispec.model.parameters import parameter_set
@@ -376,20 +591,17 @@ def _layer_rheology(names, all_names, params_file, overrides):
     )
     given: dict = {}
     if params_file is not None:
-        with open(params_file, "rb") as fh:
-            given = tomllib.load(fh)
+        given = _read_params_file(params_file)
         given.pop("sets", None)
+        for k in _DOC_KEYS:
+            given.pop(k, None)
     for item in overrides:
-        if "=" not in item:
-            raise click.BadParameter(f"--set-param expects KEY=VALUE, got {item!r}.")
-        key, value = item.split("=", 1)
-        key, value = key.strip(), value.strip()
-        if key == "heating":
-            given[key] = value.lower() in ("1", "true", "yes", "on")
-        elif key == "oil_inlet_thickness" and value.lower() in ("none", "flooded"):
-            given[key] = None  # fully flooded, the default
-        else:
-            given[key] = value
+        key, _, value = item.partition("=")
+        if key.strip() == "oil_inlet_thickness" and value.strip().lower() in ("none", "flooded"):
+            given["oil_inlet_thickness"] = None  # fully flooded, the default
+            continue
+        key, value = _parse_override(item)
+        given[key] = value
     fields = {f.name for f in dataclasses.fields(LayerRheology)} - {"model"}
     bad = sorted(set(given) - fields - {"model"})
     if bad:
@@ -407,11 +619,12 @@ def _layer_rheology(names, all_names, params_file, overrides):
                 f"{k} of layer {names[0]} must be a number (SI units), got {v!r}.",
                 param_hint="--set-param",
             ) from exc
+        _check_value(k, vals[k])
     try:
         keep = {k: v for k, v in base.items() if k in fields and v is not None}
         rh = LayerRheology(model=model, **{**keep, **vals})
     except (RheologyError, ValueError, TypeError) as exc:
-        raise click.BadParameter(str(exc)) from exc
+        raise click.BadParameter(str(exc)[:500]) from None
     return rh, source
 
 
@@ -442,8 +655,7 @@ def _layer_traction(
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from trispec.atomic import atomic_open, atomic_path
-    from trispec.model.errors import ModelInputError
+    from trispec.model.errors import ConvergenceError, ModelInputError
     from trispec.model.layer import layer_film_thickness, measuring_contact, operating_points
     from trispec.model.parameters import TRISPEC_WHEEL
     from trispec.model.scaling import predict_traction_curve
@@ -458,44 +670,59 @@ def _layer_traction(
         )
     if speed_kmh is None:
         speed_kmh = sum_velocity / 2.0 * 3.6
-    if not speed_kmh > 0:
-        raise click.BadParameter(f"The train speed must be positive, got {speed_kmh} km/h.")
-    try:
-        if wheel == "s1002":
-            fn = FULL_SIZE_WHEEL_LOAD if load is None else load
-            contact = s1002_uic60_contact(lateral_shift, fn)
-        else:
-            fn = TRISPEC_WHEEL.normal_load if load is None else load
-            contact = measuring_contact(None, fn)
-        sp = np.linspace(0.0, slip_pct_max, points)
-        f = predict_traction_curve(
-            rh, sp, speed_kmh, contact, inlet_temperature=ambient_temperature
+    if not (0 < speed_kmh <= 500):
+        raise click.BadParameter(
+            f"The train speed must be in (0, 500] km/h, got {speed_kmh} km/h.",
+            param_hint="--speed-kmh",
         )
-        _, s, vp = operating_points(sp, speed_kmh)
-        if rh.model == "bl":
-            h = np.full_like(sp, np.nan)
-        else:
-            r = rh
-            if ambient_temperature is not None:
-                from trispec.model.layer import inlet_viscosity_at
-
-                r = rh.replace(
-                    viscosity=float(inlet_viscosity_at(rh, ambient_temperature)),
-                    inlet_temperature=float(ambient_temperature),
-                )
-            h = layer_film_thickness(
-                contact,
-                vp,
-                s,
-                r.viscosity,
-                r.pressure_viscosity_index,
-                r.inlet_temperature,
-                r.temperature_viscosity_index,
-                r.heating,
-                oil_inlet_thickness=r.oil_inlet_thickness,
+    if ambient_temperature is not None and not (
+        math.isfinite(ambient_temperature) and ambient_temperature > -273.15
+    ):
+        raise click.BadParameter(
+            f"must be a finite temperature above absolute zero (-273.15 degC), got "
+            f"{ambient_temperature!r}.",
+            param_hint="--ambient-temperature",
+        )
+    if load is not None:
+        _check_value("normal_load", load, where="--load")
+    try:
+        with np.errstate(all="ignore"):  # non-finite results are refused below
+            if wheel == "s1002":
+                fn = FULL_SIZE_WHEEL_LOAD if load is None else load
+                contact = s1002_uic60_contact(lateral_shift, fn)
+            else:
+                fn = TRISPEC_WHEEL.normal_load if load is None else load
+                contact = measuring_contact(None, fn)
+            sp = np.linspace(0.0, slip_pct_max, points)
+            f = predict_traction_curve(
+                rh, sp, speed_kmh, contact, inlet_temperature=ambient_temperature
             )
-    except ModelInputError as exc:
-        raise click.ClickException(str(exc)) from exc
+            _, s, vp = operating_points(sp, speed_kmh)
+            if rh.model == "bl":
+                h = np.full_like(sp, np.nan)
+            else:
+                r = rh
+                if ambient_temperature is not None:
+                    from trispec.model.layer import inlet_viscosity_at
+
+                    r = rh.replace(
+                        viscosity=float(inlet_viscosity_at(rh, ambient_temperature)),
+                        inlet_temperature=float(ambient_temperature),
+                    )
+                h = layer_film_thickness(
+                    contact,
+                    vp,
+                    s,
+                    r.viscosity,
+                    r.pressure_viscosity_index,
+                    r.inlet_temperature,
+                    r.temperature_viscosity_index,
+                    r.heating,
+                    oil_inlet_thickness=r.oil_inlet_thickness,
+                )
+    except (ModelInputError, ConvergenceError) as exc:
+        raise click.ClickException(" ".join(str(exc).split())[:500]) from None
+    _require_finite("the coefficient of friction", f)
     params = {
         "layer": layer_names[0],
         "layer_source": source,
@@ -518,13 +745,16 @@ def _layer_traction(
     out = Path(out_dir)
     cols = {"slip_pct": sp, "slip": s, "sum_velocity_m_s": vp, "cof": f, "film_thickness_m": h}
     csv_path = out / f"{stem}.csv"
-    with atomic_open(csv_path, "w") as fh:
-        for line in _provenance("traction", params):
-            fh.write(line + "\n")
-        w = csv.writer(fh)
-        w.writerow(list(cols))
-        for row in zip(*(np.ravel(c) for c in cols.values()), strict=True):
-            w.writerow(["" if not np.isfinite(v) else f"{float(v):.9g}" for v in row])
+
+    def write_csv(tmp):
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            for line in _provenance("traction", params):
+                fh.write(line + "\n")
+            w = csv.writer(fh)
+            w.writerow(list(cols))
+            for row in zip(*(np.ravel(c) for c in cols.values()), strict=True):
+                w.writerow(["" if not np.isfinite(v) else f"{float(v):.9g}" for v in row])
+
     png_path = out / f"{stem}.png"
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     ax.plot(sp, f, "k-", label=layer_names[0])
@@ -536,10 +766,13 @@ def _layer_traction(
         fontsize=9,
     )
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    with atomic_path(png_path) as tmp:
-        fig.savefig(tmp, format="png", dpi=120)
-    plt.close(fig)
+    try:
+        fig.tight_layout()
+        _write_pair(
+            csv_path, write_csv, png_path, lambda tmp: fig.savefig(tmp, format="png", dpi=120)
+        )
+    finally:
+        plt.close(fig)
     return csv_path, png_path
 
 
@@ -613,7 +846,13 @@ def _layer_traction(
     default=None,
     help="Ambient temperature [degC] of a layer curve (default: the layer's own, 10).",
 )
-@click.option("--stem", default="traction", show_default=True, help="Output file name stem.")
+@click.option(
+    "--stem",
+    default="traction",
+    show_default=True,
+    callback=_check_stem,
+    help="Output file name stem (a plain name; the folder is --out-dir).",
+)
 def traction(
     sets,
     params_file,
@@ -661,12 +900,13 @@ def traction(
             "The mixed-model traction curve needs --sum-velocity [m/s].",
             param_hint="--sum-velocity",
         )
-    if not sum_velocity > 0:
+    if not (sum_velocity > 0 and math.isfinite(sum_velocity)):
         raise click.BadParameter(f"--sum-velocity must be positive [m/s], got {sum_velocity}.")
     system, params = _load_parameters(sets, params_file, overrides, load)
     try:
-        st = traction_curve(system, np.linspace(0.0, slip_max, points), sum_velocity)
+        with np.errstate(all="ignore"):
+            st = traction_curve(system, np.linspace(0.0, slip_max, points), sum_velocity)
     except (ModelInputError, ConvergenceError) as exc:
-        raise click.ClickException(str(exc)) from exc
+        raise click.ClickException(" ".join(str(exc).split())[:500]) from None
     csv_path, png_path = _write_curve(st, out_dir, stem, "traction", params, "slip")
     click.echo(f"wrote {csv_path} and {png_path}")

@@ -118,3 +118,168 @@ def test_invert_elsewhere_says_which_defaults_it_used(campaign_out, tmp_path):
     run = CliRunner().invoke(invert, [str(src), "--speed-kmh", "80"])
     assert run.exit_code == 0
     assert "overrides the classifier row" in run.stderr
+
+
+# --- refused inputs (issue: review of invert) ------------------------------------
+# A small synthetic curve; most checks run before any fit, so these tests are fast.
+
+
+def _write_curve(path, slip, cof, extra=""):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    body = "".join(f"{a:.4f}\t{b:.6g}\n" for a, b in zip(slip, cof, strict=True))
+    path.write_text("slip_pct\tcof\n" + body + extra)
+    return path
+
+
+def _bl_curve(path, sides=("traction", "braking")):
+    sp = np.linspace(0.0, 15.0, 40)
+    parts = [sp] if "traction" in sides else []
+    if "braking" in sides:
+        parts.append(-sp)
+    sp = np.concatenate(parts)
+    return _write_curve(path, sp, 0.3 * np.tanh(sp / 1.5))
+
+
+def _tree(tmp_path, classifier=None, provenance=None):
+    out = tmp_path / "out"
+    curve = _bl_curve(out / "n1" / "r1" / "curves" / "0001.tsv")
+    if classifier is not None:
+        (out / "classifier.csv").write_text(classifier)
+    if provenance is not None:
+        (out / "provenance.json").write_text(provenance)
+    return out, curve
+
+
+HEADER = "curve_id,train_speed_kmh,normal_force_n,friction_class,valid\n"
+
+
+def _invoke(args):
+    return CliRunner().invoke(invert, [str(a) for a in args])
+
+
+@pytest.mark.parametrize(
+    "opt, value, words",
+    [
+        ("--speed-kmh", "0", "(0, 500] km/h"),
+        ("--speed-kmh", "1e308", "(0, 500] km/h"),
+        ("--speed-kmh", "nan", "(0, 500] km/h"),
+        ("--normal-load", "-5", "(0, 100000] N"),
+        ("--normal-load", "inf", "measuring wheel"),
+        ("--viscosity", "0", "positive finite viscosity"),
+        ("--viscosity", "inf", "positive finite viscosity"),
+        ("--temperature", "-300", "absolute zero"),
+        ("--temperature", "nan", "absolute zero"),
+        ("--min-slip-pct", "nan", "finite"),
+    ],
+)
+def test_invert_range_checks_options_before_reading(tmp_path, opt, value, words):
+    curve = _bl_curve(tmp_path / "c.tsv")
+    run = _invoke([curve, opt, value])
+    assert run.exit_code == 2, run.output
+    assert opt in run.stderr and words in run.stderr
+    assert "Traceback" not in run.output and run.stdout == ""
+    assert "nominal" not in run.stderr  # no note before an unrelated error
+
+
+def test_invert_refuses_a_damaged_curve_with_its_line(tmp_path):
+    sp = np.linspace(0.0, 15.0, 20)
+    cof = 0.3 * np.tanh(sp / 1.5)
+    cof[6] = 1e300
+    curve = _write_curve(tmp_path / "c.tsv", sp, cof)
+    run = _invoke([curve, "--speed-kmh", "80", "--normal-load", "1200"])
+    assert run.exit_code == 2, run.output
+    # header is line 1, the 7th data row is line 8
+    assert f"{curve}, line 8" in run.stderr and "not a friction coefficient" in run.stderr
+    # a non-numeric cell: numpy's "row 3, column 2" becomes the file line
+    text = curve.read_text().splitlines()
+    text[4] = "1.0\tabc"
+    curve.write_text("\n".join(text) + "\n")
+    run = _invoke([curve, "--speed-kmh", "80", "--normal-load", "1200"])
+    assert run.exit_code == 2, run.output
+    assert "line 5" in run.stderr and "row 3" not in run.stderr and str(curve) in run.stderr
+    # non-finite values
+    text[4] = "1.0\tinf"
+    curve.write_text("\n".join(text) + "\n")
+    run = _invoke([curve, "--speed-kmh", "80", "--normal-load", "1200"])
+    assert run.exit_code == 2 and f"{curve}, line 5" in run.stderr and "finite" in run.stderr
+
+
+def test_invert_bad_calibration_exits_2(tmp_path):
+    curve = _bl_curve(tmp_path / "c.tsv")
+    cal = tmp_path / "calibration.toml"
+    cal.write_text("[wheel\n")
+    run = _invoke([curve, "--calibration", cal])
+    assert run.exit_code == 2, run.output
+    assert str(cal) in run.stderr and "Traceback" not in run.output
+
+
+def test_invert_too_few_points_names_the_tsv_and_hints_the_side(tmp_path):
+    curve = _bl_curve(tmp_path / "c.tsv", sides=("braking",))
+    run = _invoke([curve, "--speed-kmh", "80", "--normal-load", "1200"])
+    assert run.exit_code == 2, run.output
+    line = run.stderr.strip().splitlines()[-1]
+    assert str(curve) in line and "usable points on the traction side" in line
+    assert "--side braking" in line and len(line) < 600
+
+
+@pytest.mark.parametrize("speed", ["inf", "1e308", "0", "-3"])
+def test_invert_refuses_an_absurd_classifier_row(tmp_path, speed):
+    out, curve = _tree(tmp_path, HEADER + f"n1/r1/0002,60,1250,low,True\n"
+                                          f"n1/r1/0001,{speed},1250,low,True\n")
+    run = _invoke([curve])
+    assert run.exit_code == 2, run.output
+    assert f"{out / 'classifier.csv'}, line 3" in run.stderr
+    assert "n1/r1/0001" in run.stderr and "train_speed_kmh" in run.stderr
+    assert "--speed-kmh" in run.stderr
+
+
+@pytest.mark.parametrize(
+    "table, words",
+    [
+        (None, "classifier.csv not found"),
+        (HEADER + "n1/r1/0002,60,1250,low,True\n", "has no row for n1/r1/0001"),
+        (HEADER + "n1/r1/0002,60,1250,low,True\nn1/r1/0001,6", "line 3"),  # truncated
+        ('curve_id,train_speed_kmh\n"n1/r1/0001,60\n', "classifier.csv"),  # damaged
+        ("", "classifier.csv"),  # empty
+        (HEADER + "n1/r1/0001,60,1250,low,True\n", "provenance.json, line 1"),
+    ],
+)
+def test_a_damaged_output_tree_is_a_warning_then_the_fallback(tmp_path, table, words):
+    from trispec.cli.invert import curve_context
+
+    out, curve = _tree(tmp_path, table, provenance="{not json")
+    run = CliRunner().invoke(click_wrap(curve_context), [str(curve)])
+    assert run.exit_code == 0, run.output
+    assert words in run.stderr and "Traceback" not in run.output
+    ctx = json.loads(run.stdout)
+    if "provenance" in words:  # the row is used, the damaged provenance is said
+        assert ctx == {"speed": 60.0, "calibration": False}
+    else:
+        assert ctx is None
+
+
+def click_wrap(fn):
+    import click
+
+    @click.command()
+    @click.argument("curve")
+    def cmd(curve):
+        from pathlib import Path
+
+        ctx = fn(Path(curve))
+        click.echo(json.dumps(None if ctx is None else {
+            "speed": ctx["speed_kmh"], "calibration": ctx["calibration"] is not None}))
+
+    return cmd
+
+
+def test_truncated_row_falls_back_with_one_note_after_the_fit(tmp_path):
+    out, curve = _tree(tmp_path, HEADER + "n1/r1/0001,,1250,low,True\n")
+    run = _invoke([curve, "--model", "bl"])
+    assert run.exit_code == 0, run.output
+    notes = [ln for ln in run.stderr.splitlines() if "nominal" in ln]
+    assert len(notes) == 1 and "nominal speed 80 km/h" in notes[0]
+    assert "classifier.csv, line 2" in notes[0] and "normal load" not in notes[0]
+    res = json.loads(run.stdout)
+    assert res["inputs"]["normal_load_n"] == 1250.0 and res["inputs"]["speed_kmh"] == 80.0
+    assert "RuntimeWarning" not in run.stderr

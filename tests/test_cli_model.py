@@ -2,6 +2,8 @@
 
 import json
 
+import numpy as np
+import pandas as pd
 import pytest
 from click.testing import CliRunner
 
@@ -370,3 +372,147 @@ def test_starved_layer_errors_say_what_is_wrong(tmp_path):
     )
     assert r.exit_code != 0 and "BL layer" in r.output, r.output
     assert "oil_inlet_thickness" in run(["traction", "--help"]).output
+
+
+# ------------------------------------------------------------- refused inputs (review)
+
+
+def _inv(args, tmp_path, cmd="traction"):
+    base = {"traction": ["traction", "--sum-velocity", "1", "--points", "5"],
+            "stribeck": ["stribeck", "--points", "5"],
+            "layer": ["traction", "--set", "table_6_2_h1", "--speed-kmh", "80",
+                      "--points", "5"]}[cmd]
+    return CliRunner().invoke(model, [*base, "--out-dir", str(tmp_path), *args])
+
+
+@pytest.mark.parametrize("stem", ["a/b", "..\\x", "", ".hidden", "/abs"])
+@pytest.mark.parametrize("cmd", ["traction", "stribeck"])
+def test_stem_must_be_a_plain_file_name(tmp_path, stem, cmd):
+    r = _inv(["--stem", stem], tmp_path / "o", cmd)
+    assert r.exit_code == 2, r.output
+    assert "--stem" in r.output and "plain file name" in r.output
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    "cmd, item, words",
+    [
+        ("layer", "heating=maybe", "true/false/1/0/yes/no"),
+        ("layer", "eyring_stress=", "eyring_stress: no value"),
+        ("traction", "viscosity=", "viscosity: no value"),
+        ("traction", "summit_std=0", "summit_std must be > 0"),
+        ("traction", "summit_radius=-1e-6", "summit_radius must be > 0"),
+        ("traction", "viscosity=nan", "viscosity must be finite"),
+        ("traction", "eyring_stress=inf", "eyring_stress must be finite"),
+        ("traction", "inlet_temperature=-300", "absolute zero"),
+        ("traction", "approximation=elliptic", "exact, reussner"),
+        ("layer", "inlet_temperature=-274", "absolute zero"),
+        ("layer", "boundary_friction=-0.1", "boundary_friction must be > 0"),
+        ("stribeck", "eyring_stress=0", "eyring_stress must be > 0"),
+    ],
+)
+def test_set_param_values_that_make_no_sense_are_refused(tmp_path, cmd, item, words):
+    r = _inv(["--set-param", item], tmp_path, cmd)
+    assert r.exit_code == 2, r.output
+    assert words in r.output and "--set-param" in r.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_heating_booleans_and_string_parameters_are_accepted(tmp_path):
+    off = _inv(["--set-param", "heating=No", "--stem", "off"], tmp_path, "layer")
+    on = _inv(["--set-param", "heating=1", "--stem", "on"], tmp_path, "layer")
+    assert off.exit_code == 0 and on.exit_code == 0, off.output + on.output
+    assert '"heating": false' in (tmp_path / "off.csv").read_text()
+    assert '"heating": true' in (tmp_path / "on.csv").read_text()
+    r = _inv(["--set-param", "approximation=reussner", "--stem", "re"], tmp_path)
+    assert r.exit_code == 0, r.output
+    assert '"approximation": "reussner"' in (tmp_path / "re.csv").read_text()
+    r2 = _inv(["--stem", "ex"], tmp_path)
+    assert r2.exit_code == 0
+    # Reussner's approximation of the elliptic integrals changes the contact slightly
+    a = pd.read_csv(tmp_path / "re.csv", comment="#")["cof"]
+    b = pd.read_csv(tmp_path / "ex.csv", comment="#")["cof"]
+    assert np.allclose(a, b, rtol=0.05) and not np.array_equal(a, b)
+
+
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        (b"viscosity = 0.02\nsummit_std = 1 2\n", "p.toml, line 2"),
+        (b"viscosity = \xff\xfe\n", "not UTF-8"),
+        (b"[viscosity]\nx = 1\n", "p.toml: viscosity: must be a number"),
+        (b"sets = 3\n", "p.toml: sets: must be a list"),
+        (b'approximation = "fancy"\n', "p.toml: approximation: must be exact or reussner"),
+        (b"summit_std = -1.0\n", "summit_std must be > 0"),
+    ],
+)
+@pytest.mark.parametrize("cmd", ["traction", "stribeck"])
+def test_params_file_errors_name_the_file(tmp_path, content, words, cmd):
+    f = tmp_path / "p.toml"
+    f.write_bytes(content)
+    r = _inv(["--params", str(f)], tmp_path / "o", cmd)
+    assert r.exit_code == 2, r.output
+    assert words in r.output and "Traceback" not in r.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_params_sets_as_one_string_is_one_set(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text('sets = "table_3_1"\nviscosity = 0.05\n')
+    r = _inv(["--params", str(f), "--stem", "s"], tmp_path)
+    assert r.exit_code == 0, r.output
+    head = (tmp_path / "s.csv").read_text().splitlines()[1]
+    assert '"viscosity": 0.05' in head and '"summit_std": 7.6e-08' in head
+    # the layer path reads the same file: a string set naming a chapter-6 layer
+    f.write_text('sets = "table_6_2_h1"\n')
+    r = CliRunner().invoke(model, ["traction", "--params", str(f), "--speed-kmh", "80",
+                                   "--points", "5", "--out-dir", str(tmp_path),
+                                   "--stem", "l"])
+    assert r.exit_code == 0, r.output
+    assert "table_6_2_h1" in (tmp_path / "l.csv").read_text().splitlines()[1]
+
+
+@pytest.mark.parametrize("cmd", ["traction", "layer", "stribeck"])
+def test_csv_and_png_are_written_both_or_neither(tmp_path, monkeypatch, cmd):
+    import os
+
+    from matplotlib.figure import Figure
+
+    def broken(self, *a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Figure, "savefig", broken)
+    r = _inv(["--stem", "x"], tmp_path, cmd)
+    assert isinstance(r.exception, OSError), r.output
+    assert list(tmp_path.iterdir()) == []  # no CSV, no temporaries
+    monkeypatch.undo()
+    # the second rename fails: the first file is removed again
+    real = os.replace
+    calls = []
+
+    def second_fails(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError(13, "Permission denied", str(dst))
+        return real(src, dst)
+
+    monkeypatch.setattr(os, "replace", second_fails)
+    r = _inv(["--stem", "x"], tmp_path, cmd)
+    assert isinstance(r.exception, OSError) and len(calls) == 2, r.output
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.undo()
+    r = _inv(["--stem", "x"], tmp_path, cmd)
+    assert r.exit_code == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.csv", "x.png"]
+
+
+def test_model_evaluations_print_no_numpy_warnings(tmp_path):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        for cmd, extra in (("traction", []), ("stribeck", ["--v-min", "1e-6"]),
+                           ("layer", ["--set-param", "heating=false"])):
+            r = _inv([*extra, "--stem", cmd], tmp_path, cmd)
+            assert r.exit_code == 0, r.output
+            assert "Warning" not in r.output
