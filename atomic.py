@@ -21,7 +21,7 @@ from typing import IO, Iterator
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
 
-    Use this for writers that want a file name (OpenCV, simplekml, matplotlib).
+    Use this for writers that want a file name (OpenCV, matplotlib).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

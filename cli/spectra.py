@@ -236,3 +236,5 @@ def predict(campaign, out_dir, model_path):
     counts = pred["predicted_class"].astype(str).replace("", "none").value_counts().to_dict()
     click.echo(f"{len(pred)} frames predicted {counts} -> {out_dir}/spectral_friction.csv, "
                "spectral.kmz")
+    click.echo("the report shows them after the next `trispec-process run` into this OUT "
+               "(the runs are not processed again)")

@@ -524,3 +524,19 @@ def test_interrupted_train_and_predict_leave_nothing_half_written(e2e, tmp_path,
     r = _spectra("train", camp, out, "-o", m, "--permutations", "0")
     assert r.exit_code == 130 and "interrupted" in r.stderr and not m.exists()
     assert not [p for p in tmp_path.rglob("*.tmp")]  # no temporary file left behind
+
+
+@pytest.mark.slow
+def test_report_shows_the_spectral_prediction_after_the_next_run(e2e, tmp_path):
+    """After ``spectra predict`` the next ``run`` (nothing reprocessed) puts measured vs
+    predicted along the track into the report."""
+    import shutil
+
+    out = tmp_path / "out"
+    shutil.copytree(e2e["out"], out)
+    r = CliRunner().invoke(cli, ["run", str(e2e["res"].campaign_dir), "-o", str(out), "-q",
+                                 "--skip", "clips,pictures,mcap,rheology"])
+    assert r.exit_code == 0, r.output
+    index = (out / "report" / "index.html").read_text(encoding="utf-8")
+    assert "Friction from the spectral cameras" in index
+    assert "spectral_friction.csv" in index and "data:image/png;base64," in index
