@@ -12,6 +12,10 @@ time of
 
 each with its ratio to the baseline, and the core-pass throughput ratio (baseline time
 over core-pass time: the share of the parse limit the core pass reaches; target 0.3).
+The core pass is timed with one worker (``--workers``, default 1) and, with
+``--workers-also 2`` (the default), with two: pyarrow's reader runs its parse on
+every core, so the two-worker figure is the like-for-like one on a 2-core machine;
+both ratios are printed.
 Then the peak resident memory (VmHWM of a fresh process) of the core pass over one run
 of 1 h and one of 3 h.  No timing is asserted anywhere; the figures depend on the load
 of the machine, the ratios much less (both sides are measured in the same run).
@@ -19,7 +23,7 @@ of the machine, the ratios much less (both sides are measured in the same run).
 Usage::
 
     python benchmarks/bench_core.py [--runs 6] [--minutes 10] [--repeat 2]
-        [--mem-hours 1,3] [--workers 1] [--workdir DIR] [--markdown]
+        [--mem-hours 1,3] [--workers 1] [--workers-also 2] [--workdir DIR] [--markdown]
 
 ``--runs 2 --minutes 2 --mem-hours ''`` is a quick smoke run.  Simulating the 3 h run
 takes a few minutes and ~700 MB of disk; the simulated campaigns are kept in
@@ -91,7 +95,8 @@ def best_of(repeat: int, func):
     return best, out
 
 
-def stages(campaign: Path, work: Path, repeat: int, workers: int) -> dict:
+def stages(campaign: Path, work: Path, repeat: int, workers: int,
+           more_workers: tuple = ()) -> dict:
     """Times of the stages over ``campaign`` in this process [s]."""
     from trispec.ingest.calibration import load_calibration
     from trispec.ingest.campaign import discover_campaign
@@ -143,7 +148,18 @@ def stages(campaign: Path, work: Path, repeat: int, workers: int) -> dict:
     out["core_s"], res = best_of(repeat, core)
     out["core_cycles"] = sum(len(r.rows) for r in res.runs)
     out["workers"] = workers
+    out["core_more"] = {}
+    for w in more_workers:
+        if w != workers:
+            out["core_more"][w], _ = best_of(
+                repeat, lambda w=w: process_campaign(
+                    campaign, _fresh(work / "core_out"), cfg, skip=set(SKIP), workers=w))
     return out
+
+
+def _fresh(dest: Path) -> Path:
+    shutil.rmtree(dest, ignore_errors=True)
+    return dest
 
 
 def peak_rss(campaign: Path, out: Path, workers: int = 1) -> tuple[float, float]:
@@ -179,8 +195,13 @@ def markdown(r: dict) -> str:
              f"{r['rows']:,} lines, {r['core_cycles']} cycles; workers = {r['workers']}.",
              "", "| stage | time [s] | ratio to the baseline |", "| --- | ---: | ---: |"]
     lines += [f"| {name} | {t:.2f} | {t / b:.2f} |" for name, t in rows]
+    for w, t in sorted(r.get("core_more", {}).items()):
+        lines.append(f"| whole core pass, workers = {w} | {t:.2f} | {t / b:.2f} |")
     lines += ["", f"Core-pass throughput: **{b / r['core_s']:.2f} x** the pyarrow parse "
-              "throughput (target >= 0.3)."]
+              f"throughput with workers = {r['workers']}"
+              + "".join(f", **{b / t:.2f} x** with workers = {w}"
+                        for w, t in sorted(r.get("core_more", {}).items()))
+              + " (target >= 0.3; pyarrow parses on every core)."]
     if r.get("memory"):
         lines += ["", "| run length | peak RSS [MB] | wall [s] |", "| --- | ---: | ---: |"]
         lines += [f"| {h:g} h | {m:.0f} | {w:.1f} |" for h, (w, m) in r["memory"].items()]
@@ -196,6 +217,8 @@ def main(argv=None):
     ap.add_argument("--mem-hours", default="1,3",
                     help="run lengths [h] for the peak-memory processes ('' for none)")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--workers-also", default="2",
+                    help="more worker counts to time the core pass with ('' for none)")
     ap.add_argument("--seed", type=int, default=113)
     ap.add_argument("--workdir", type=Path, default=None)
     ap.add_argument("--markdown", action="store_true", help="print the README table")
@@ -206,7 +229,8 @@ def main(argv=None):
 
     camp = simulate(work / f"hour_{args.runs}x{args.minutes:g}min_s{args.seed}", args.runs,
                     args.minutes * 60.0, args.seed)
-    r = stages(camp, work, args.repeat, args.workers)
+    more = tuple(int(x) for x in args.workers_also.split(",") if x.strip())
+    r = stages(camp, work, args.repeat, args.workers, more)
     b = r["baseline_s"]
     print(f"\n{r['runs']} runs, {r['log_mb']:.0f} MB of logs, {r['rows']} lines, "
           f"{r['cycles']} cycles (best of {args.repeat}, workers {args.workers})")
@@ -215,7 +239,12 @@ def main(argv=None):
                       ("fit", "fit_s"), (f"{r['tsv_files']} curve TSVs", "tsv_s"),
                       ("whole core pass", "core_s")):
         print(f"  {name:34s} {r[key]:7.2f} s   {r[key] / b:6.2f} x baseline")
-    print(f"  core-pass throughput ratio         {b / r['core_s']:7.2f}  (target >= 0.3)")
+    for w, t in sorted(r["core_more"].items()):
+        print(f"  {'whole core pass, workers ' + str(w):34s} {t:7.2f} s   {t / b:6.2f} x baseline")
+    print(f"  core-pass throughput ratio         {b / r['core_s']:7.2f}  (workers {r['workers']}; "
+          "target >= 0.3)")
+    for w, t in sorted(r["core_more"].items()):
+        print(f"  core-pass throughput ratio         {b / t:7.2f}  (workers {w})")
     per_tsv = 1e3 * r["tsv_s"] / max(r["tsv_files"], 1)
     print(f"  per curve TSV (text and atomic write) {per_tsv:5.2f} ms")
 
@@ -227,8 +256,9 @@ def main(argv=None):
               f"({r['memory'][h][0]:.1f} s)")
     if args.markdown:
         print("\n" + markdown(r))
-    print(json.dumps({k: v for k, v in r.items() if k != "memory"}
-                     | {"memory": {str(k): v for k, v in r["memory"].items()}}))
+    print(json.dumps({k: v for k, v in r.items() if k not in ("memory", "core_more")}
+                     | {"memory": {str(k): v for k, v in r["memory"].items()},
+                        "core_more": {str(k): v for k, v in r["core_more"].items()}}))
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ campaign sequence (``trispec.process``) once the curve samples can be loaded.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import pandas as pd
@@ -64,6 +65,9 @@ def reduce(campaign: Campaign, runs: list, cfg: Config, out_dir: Path,
                          statistics=statistics(classifier, cfg))
     nights = sorted(set(classifier["night"].astype(str))) if len(classifier) else []
     for night in nights:
-        sub = classifier[classifier["night"].astype(str) == night]
-        res.night_statistics[night] = statistics(sub, cfg)
+        mask = (classifier["night"].astype(str) == night).to_numpy()
+        if mask.all():   # one night: its statistics are the campaign's (same rows)
+            res.night_statistics[night] = copy.deepcopy(res.statistics)
+            continue
+        res.night_statistics[night] = statistics(classifier[mask], cfg)
     return res

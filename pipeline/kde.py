@@ -155,16 +155,26 @@ def _clean(data):
     return x[np.isfinite(x)]
 
 
-def _fixed_point(t, N, isq, a2):
-    """``t - xi gamma^[7](t)`` of kde.m (Botev et al. 2010, Eq. 29 with l = 7)."""
+def _fixed_point(t, N, isq, a2, tables=None):
+    """``t - xi gamma^[7](t)`` of kde.m (Botev et al. 2010, Eq. 29 with l = 7).
+
+    ``tables``: :func:`_fixed_point_tables` of ``(isq, a2)``, made once per density
+    (the root search calls this some 20 times): the same products, so the same bits.
+    """
     ell = 7
-    f = 2.0 * math.pi ** (2 * ell) * np.sum(isq ** ell * a2 * np.exp(-isq * math.pi ** 2 * t))
+    neg, w = tables if tables is not None else _fixed_point_tables(isq, a2)
+    f = 2.0 * math.pi ** (2 * ell) * np.sum(w[ell] * np.exp(neg * t))
     for s in range(ell - 1, 1, -1):
         k0 = math.prod(range(1, 2 * s, 2)) / math.sqrt(2 * math.pi)
         const = (1 + 0.5 ** (s + 0.5)) / 3.0
         time = (2 * const * k0 / N / f) ** (2.0 / (3 + 2 * s))
-        f = 2.0 * math.pi ** (2 * s) * np.sum(isq ** s * a2 * np.exp(-isq * math.pi ** 2 * time))
+        f = 2.0 * math.pi ** (2 * s) * np.sum(w[s] * np.exp(neg * time))
     return t - (2 * N * math.sqrt(math.pi) * f) ** (-2.0 / 5)
+
+
+def _fixed_point_tables(isq, a2):
+    """``(-isq pi^2, {s: isq^s a2})`` of :func:`_fixed_point`, evaluated as it writes them."""
+    return -isq * math.pi ** 2, {s: isq ** s * a2 for s in range(2, 8)}
 
 
 def _bracketed_root(func, lo=0.0, hi=0.1):
@@ -244,7 +254,8 @@ def kde1d(data, n: int = 2 ** 14, low: float | None = None,
     a = _dct_ref(initial)
     isq = np.arange(1, n, dtype=float) ** 2
     a2 = (a[1:] / 2.0) ** 2
-    t_star = _bracketed_root(lambda t: _fixed_point(t, N, isq, a2))
+    tables = _fixed_point_tables(isq, a2)
+    t_star = _bracketed_root(lambda t: _fixed_point(t, N, isq, a2, tables))
     fallback = t_star is None
     if fallback:
         t_star = 0.28 * N ** (-2.0 / 5)

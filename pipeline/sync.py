@@ -571,7 +571,8 @@ def _unwrapped_for_evidence(counts: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(np.mod(np.diff(c), _WRAP).astype(np.float64))])
 
 
-def _stamp_outliers(t: np.ndarray, counts: list, period_ns: float) -> np.ndarray:
+def _stamp_outliers(t: np.ndarray, counts: list, period_ns: float,
+                    evidence: list | None = None) -> np.ndarray:
     """Samples whose stamp is off on its own under the time base ``t`` (bool mask).
 
     A sample whose count lies, in time, more than ``max(_OUTLIER_MIN_S, _OUTLIER_FACTOR
@@ -579,12 +580,16 @@ def _stamp_outliers(t: np.ndarray, counts: list, period_ns: float) -> np.ndarray
     than ``_OUTLIER_MIN_PULSES`` in pulses (beyond the count's quantisation), where that
     distance is the largest of its neighbourhood (the neighbours of a late stamp are
     pulled half as far) and below two sample periods (beyond, a counter glitch, which
-    :func:`unwrap_counter` handles).
+    :func:`unwrap_counter` handles).  ``evidence``: per count, its unwrapped count and
+    ``count_timing_residual(t, ..., pulses=True)`` when already made under ``t``.
     """
     bad = np.zeros(len(t), bool)
-    for c in counts:
-        cu = _unwrapped_for_evidence(c)
-        e, p = count_timing_residual(t, cu, pulses=True)
+    for k, c in enumerate(counts):
+        if evidence is not None:
+            cu, (e, p) = evidence[k]
+        else:
+            cu = _unwrapped_for_evidence(c)
+            e, p = count_timing_residual(t, cu, pulses=True)
         size = _robust_size(e)
         if not np.isfinite(size):
             continue
@@ -674,6 +679,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     tb = TimeBase(name, "as_written", "no_evidence", stamp_resolution_ns(t) / 1e3,
                   period / 1e6, jitter / 1e3)
     override = window_s != "auto"
+    res_raw = res_reg = None
     if override:
         tb.decided_by = "override"
         w = float(window_s)
@@ -691,10 +697,13 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             + k // block
         _, seg = np.unique(unit, return_inverse=True)
         n_seg = int(seg.max()) + 1
-        e_raw = np.concatenate([count_timing_residual(t, _unwrapped_for_evidence(c))
-                                for c in counts])
-        e_reg = np.concatenate([count_timing_residual(t_reg, _unwrapped_for_evidence(c))
-                                for c in counts])
+        # each count unwrapped once, its residuals under both bases kept for the
+        # outlier pass below (which needs them under the base chosen)
+        cus = [_unwrapped_for_evidence(c) for c in counts]
+        res_raw = [count_timing_residual(t, cu, pulses=True) for cu in cus]
+        res_reg = [count_timing_residual(t_reg, cu, pulses=True) for cu in cus]
+        e_raw = np.concatenate([r[0] for r in res_raw])
+        e_reg = np.concatenate([r[0] for r in res_reg])
         segs = np.tile(seg, len(counts))
         tb.residual_raw_us = _robust_size(e_raw) * 1e6
         tb.residual_regularised_us = _robust_size(e_reg) * 1e6
@@ -732,8 +741,18 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     tb.n_shared_stamps = int(n_shared_stamps)
     keep = np.ones(len(out), bool)
     if tb.decided_by in ("data", "override") and len(out) >= 8:
+        evidence = None     # the first pass runs under t or t_reg: residuals made above
+        if res_raw is not None and out is t:
+            evidence = list(zip(cus, res_raw, strict=True))
+        elif res_reg is not None and np.array_equal(out, t_reg):
+            evidence = list(zip(cus, res_reg, strict=True))
         for _ in range(3):      # a burst of bad stamps: the worst first, then the next
-            bad = _stamp_outliers(out[keep], [np.asarray(c)[keep] for c in counts], period)
+            if evidence is not None:
+                bad = _stamp_outliers(out, counts, period, evidence)
+                evidence = None
+            else:
+                bad = _stamp_outliers(out[keep], [np.asarray(c)[keep] for c in counts],
+                                      period)
             if not bad.any():
                 break
             keep[np.flatnonzero(keep)[bad]] = False
@@ -905,10 +924,17 @@ def counter_speed(grid_ns, t_ns, unwrapped, m_per_pulse, cfg: Config, windows_s=
 
 
 def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int]:
-    """Replace single-sample spikes by the running median; return (clean, count)."""
+    """Replace single-sample spikes by the running median; return (clean, count).
+
+    The running median is ``scipy.ndimage.median_filter(x, size, mode="nearest")``,
+    computed for the short windows of a despike (odd ``size`` up to
+    ``_NETWORK_MAX_SIZE``) by :func:`_running_median_network` on finite data: the same
+    values (a median is one of the window's samples, the network picks it exactly),
+    three times faster.
+    """
     if len(x) < size:
         return x, 0
-    med = median_filter(x, size=size, mode="nearest")
+    med = _running_median(x, size)
     dev = np.subtract(x, med)
     np.abs(dev, out=dev)            # in place: signal-long arrays fewer (memory)
     mad = np.median(dev, overwrite_input=True) * 1.4826    # (dev is reordered)
@@ -920,6 +946,75 @@ def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int
     del dev
     np.copyto(med, x, where=~spike)     # med becomes the output: x except at the spikes
     return med, int(spike.sum())
+
+
+#: Largest window [samples] of :func:`_running_median_network` (beyond, median_filter).
+_NETWORK_MAX_SIZE = 11
+
+
+def _running_median(x: np.ndarray, size: int) -> np.ndarray:
+    """``median_filter(x, size, mode="nearest")``, by a selection network where it is
+    exact and faster (odd ``size <= _NETWORK_MAX_SIZE``, finite ``x``, float64/32).
+    """
+    if (size % 2 == 1 and 3 <= size <= _NETWORK_MAX_SIZE and x.ndim == 1
+            and x.dtype in (np.float64, np.float32) and len(x) >= size
+            and bool(np.isfinite(x).all())):
+        return _running_median_network(x, size)
+    return median_filter(x, size=size, mode="nearest")
+
+
+def _median_network(size: int) -> list:
+    """Comparators ``(i, j, need_min, need_max)`` selecting the median of ``size`` wires.
+
+    Odd-even transposition sort (``size`` rounds of neighbour compare-exchanges: a
+    sorting network for any ``size``), pruned backwards to the comparators that reach
+    the middle wire, each computing only the outputs used later.
+    """
+    comps = [(i, i + 1) for r in range(size) for i in range(r % 2, size - 1, 2)]
+    needed = {size // 2}
+    out = []
+    for i, j in reversed(comps):
+        lo, hi = i in needed, j in needed
+        if lo or hi:
+            out.append((i, j, lo, hi))
+            needed |= {i, j}
+    return out[::-1]
+
+
+#: Samples per block of :func:`_running_median_network` (its arrays stay in cache).
+_NETWORK_BLOCK = 1 << 14
+
+
+def _running_median_network(x: np.ndarray, size: int) -> np.ndarray:
+    """Running median over ``size`` samples (edges: the end sample repeated), float
+    ``x`` without NaN: ``size`` shifted views through :func:`_median_network`, block
+    by block (``_NETWORK_BLOCK`` samples: the element-wise minima and maxima then run
+    in the CPU cache, twice as fast as over the whole signal).
+    """
+    h = size // 2
+    xp = np.concatenate([np.repeat(x[:1], h), x, np.repeat(x[-1:], h)])
+    n = len(x)
+    net = _median_network(size)
+    out = np.empty(n, x.dtype)
+    for a in range(0, n, _NETWORK_BLOCK):
+        m = min(_NETWORK_BLOCK, n - a)
+        wires = [xp[a + k:a + k + m] for k in range(size)]   # views, copied when written
+        owned = [False] * size
+        for i, j, need_min, need_max in net:
+            u, v = wires[i], wires[j]
+            if need_min and need_max:
+                lo = np.minimum(u, v)     # a new array: u and v are read again below
+                wires[j] = np.maximum(u, v, out=v if owned[j] else None)
+                wires[i] = lo
+                owned[i] = owned[j] = True
+            elif need_min:
+                wires[i] = np.minimum(u, v, out=u if owned[i] else None)
+                owned[i] = True
+            else:
+                wires[j] = np.maximum(u, v, out=v if owned[j] else None)
+                owned[j] = True
+        out[a:a + m] = wires[h]
+    return out
 
 
 def _runs_of(mask: np.ndarray, min_len: int) -> np.ndarray:

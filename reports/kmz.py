@@ -55,6 +55,8 @@ import dataclasses
 import hashlib
 import html
 import math
+import re
+import secrets
 import zipfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -71,7 +73,8 @@ from ..pipeline.reasons import REASONS
 from ..pipeline.stats import HIGH_LIMIT, LOW_LIMIT, valid_mask
 
 __all__ = ["CLASS_COLOURS", "KmlLayer", "KmlLine", "KmlPoint", "build_kml_document",
-           "picture_member", "write_kml_file", "write_kmz"]
+           "build_kml_documents", "picture_member", "write_kml_and_kmz", "write_kml_file",
+           "write_kmz"]
 
 KML_NS = "http://www.opengis.net/kml/2.2"
 #: KML colours (aabbggrr) per friction class; grey for invalid curves.
@@ -262,8 +265,10 @@ def _lookat(parent, lon, lat):
     _sub(la_el, "altitudeMode", "relativeToGround")
 
 
-def _styles(doc, icon_href):
-    """Per class a StyleMap (label shown on hover only) and the line styles."""
+def _styles(doc, icon_href: dict, variants: list):
+    """Per class a StyleMap (label shown on hover only) and the line styles;
+    ``icon_href``: mode -> the icon's link.
+    """
     colours = [(c, CLASS_COLOURS[c], 0.9, 6) for c in CLASS_ORDER] + \
         [("invalid", INVALID_COLOUR, 0.6, 2)]
     for name, colour, scale, width in colours:
@@ -272,7 +277,7 @@ def _styles(doc, icon_href):
             ic = _sub(st, "IconStyle")
             _sub(ic, "color", colour)
             _sub(ic, "scale", f"{scale if kind == 'n' else scale * 1.3:.2f}")
-            _sub(_sub(ic, "Icon"), "href", icon_href)
+            _variant(_sub(_sub(ic, "Icon"), "href"), icon_href, variants)
             _sub(_sub(st, "LabelStyle"), "scale", f"{label:.1f}")
             ls = _sub(st, "LineStyle")
             _sub(ls, "color", colour)
@@ -309,11 +314,23 @@ def _snippet(row) -> str:
     return ", ".join(parts)
 
 
-def _balloon(row, links: dict) -> str:
-    """The balloon HTML of a curve; every text from the data is escaped (a night or run
-    name is text, never markup), every link percent-encoded.  ``links``: label -> href
-    of the files that exist.
-    """
+def _variant(el, texts: dict, variants: list) -> None:
+    """Give ``el`` the per-mode ``texts`` (one text when all modes agree)."""
+    values = set(texts.values())
+    if len(values) == 1:
+        el.text = values.pop()
+    else:
+        variants.append((el, texts))
+
+
+def _balloons(row, links: dict) -> dict:
+    """The balloon HTML of each mode (:func:`_balloon`), its table made once."""
+    table = _balloon_table(row)
+    return {m: _balloon(row, lk, table) for m, lk in links.items()}
+
+
+def _balloon_table(row) -> tuple:
+    """(head, table) of a curve's balloon HTML (the same in every mode)."""
     cells = []
     for col, label, fmt, _ in _KEY_VALUES:
         if col == "reject_reason":
@@ -325,11 +342,20 @@ def _balloon(row, links: dict) -> str:
     if str(getattr(row, "reject_reason", "") or ""):
         head = ("<p><b>rejected</b>: " + html.escape(_reasons_words(row.reject_reason))
                 + "</p>")
+    return head, f"<table>{''.join(cells)}</table>"
+
+
+def _balloon(row, links: dict, table: tuple | None = None) -> str:
+    """The balloon HTML of a curve; every text from the data is escaped (a night or run
+    name is text, never markup), every link percent-encoded.  ``links``: label -> href
+    of the files that exist; ``table``: its :func:`_balloon_table` when made already.
+    """
+    head, cells = table if table is not None else _balloon_table(row)
     pic = links.get("picture")
     img = f'<img src="{_href(pic)}" width="{PICTURE_WIDTH}"/><br/>' if pic else ""
     foot = " | ".join(f'<a href="{_href(h)}">{html.escape(k)}</a>'
                       for k, h in links.items() if k != "picture")
-    return f"{head}{img}<table>{''.join(cells)}</table>{foot}"
+    return f"{head}{img}{cells}{foot}"
 
 
 def _extended(pm, row, sid):
@@ -389,10 +415,10 @@ def legend_png(limits) -> bytes:
     return cv2.imencode(".png", img)[1].tobytes()
 
 
-def _screen_overlay(doc, href):
+def _screen_overlay(doc, href: dict, variants: list):
     so = _sub(doc, "ScreenOverlay")
     _sub(so, "name", "legend")
-    _sub(_sub(so, "Icon"), "href", href)
+    _variant(_sub(_sub(so, "Icon"), "href"), href, variants)
     _sub(so, "overlayXY", x="0", y="0", xunits="fraction", yunits="fraction")
     _sub(so, "screenXY", x="10", y="30", xunits="pixels", yunits="pixels")
     _sub(so, "size", x="0", y="0", xunits="pixels", yunits="pixels")
@@ -470,6 +496,24 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                        extra_layers=(), kmz_name: str = "campaign.kmz") -> bytes:
     """Build the KML document (UTF-8 bytes) of ``campaign.kmz`` or ``campaign.kml``.
 
+    One mode of :func:`build_kml_documents` (same parameters; ``mode``: which file).
+    """
+    if mode not in ("kmz", "kml"):
+        raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', 'kml'.")
+    return build_kml_documents(classifier, tracks, pictures, modes=(mode,), limits=limits,
+                               extra_layers=extra_layers, kmz_name=kmz_name)[mode]
+
+
+def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozenset(), *,
+                        modes=("kml", "kmz"), limits=(LOW_LIMIT, HIGH_LIMIT),
+                        extra_layers=(), kmz_name: str = "campaign.kmz") -> dict:
+    """Build the KML documents (UTF-8 bytes) of ``campaign.kml`` and ``campaign.kmz``.
+
+    The tree is built once for all ``modes``; the texts that differ between the files
+    (icon and legend hrefs, the links of each balloon: module table) are written as
+    per-mode variants into one serialisation (:func:`_serialise_variants`), so each
+    document is byte for byte the one a build for that mode alone gives.
+
     Parameters
     ----------
     classifier : pandas.DataFrame
@@ -481,20 +525,29 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
         (``RunResult.signals["gps"]``).
     pictures : set of str
         Curve ids whose picture is packed in the KMZ (:func:`picture_member`).
-    mode : {'kmz', 'kml'}
-        Which file the links are for (module table).
+    modes : sequence of {'kmz', 'kml'}
+        The files to build (module table: the links differ).
     limits : (float, float)
         COF limits low/high of the classes, for the legend.
     extra_layers : sequence of KmlLayer
         Extra top-level folders, after the nights.
     kmz_name : str
         The KMZ's file name, for the icon links of the KML.
+
+    Returns
+    -------
+    dict
+        mode -> document bytes.
     """
-    if mode not in ("kmz", "kml"):
-        raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', 'kml'.")
+    modes = tuple(modes)
+    for mode in modes:
+        if mode not in ("kmz", "kml"):
+            raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', "
+                             "'kml'.")
     tracks = tracks or {}
     packed = frozenset(pictures)
-    files = "" if mode == "kmz" else f"{kmz_name}/"
+    files = {m: "" if m == "kmz" else f"{kmz_name}/" for m in modes}
+    variants = []   # (element, {mode: text}) of the texts that differ between the modes
     ET.register_namespace("", KML_NS)
     kml = ET.Element(f"{{{KML_NS}}}kml")
     doc = _sub(kml, "Document")
@@ -508,6 +561,9 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                       & pd.to_numeric(df["lon"], errors="coerce").notna())
     df["night"] = df["night"].astype(str)
     df["run"] = df["run"].astype(str)
+    # the rows as itertuples gives them, made once (not once per class folder)
+    df["_pos"] = np.arange(len(df))
+    records = _records(df)
     n_ok = int((df["_valid"] & df["_located"]).sum())
     _sub(doc, "name", "TriSpec traction curves")
     _sub(doc, "open", "1")
@@ -516,8 +572,8 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
     _sub(doc, "description", legend_html(limits))
     loc = df[df["_located"]]
     _lookat(doc, pd.to_numeric(loc["lon"]), pd.to_numeric(loc["lat"]))
-    _styles(doc, files + ICON_MEMBER)
-    _screen_overlay(doc, files + LEGEND_MEMBER)
+    _styles(doc, {m: f + ICON_MEMBER for m, f in files.items()}, variants)
+    _screen_overlay(doc, {m: f + LEGEND_MEMBER for m, f in files.items()}, variants)
     runs = sorted({(n, r) for n, r in zip(df["night"], df["run"], strict=True)}
                   | {(str(n), str(r)) for n, r in tracks})
     nights = {}
@@ -556,8 +612,10 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                 continue
             name = f"{cls} - {night}/{run}"
             cf, sid = _curve_container(rf, name)
-            for row in members.itertuples(index=False):
-                _placemark(cf, row, f"#curve_{cls}", _links(row, mode, packed), sid)
+            for pos in members["_pos"]:
+                row = records[pos]
+                _placemark(cf, row, f"#curve_{cls}", _links_by_mode(row, modes, packed),
+                           sid, variants)
         if trk is not None and len(trk["lat"]) >= 2:
             tf = _sub(rf, "Folder")
             _sub(tf, "name", f"track - {night}/{run}")
@@ -570,7 +628,8 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
             ls = _sub(pm, "LineString")
             _sub(ls, "tessellate", "1")
             _sub(ls, "coordinates", _coords(lon, lat))
-            for row in ok.itertuples(index=False):
+            for pos in ok["_pos"]:
+                row = records[pos]
                 t0 = pd.Timestamp(row.start_utc).value
                 t1 = pd.Timestamp(row.stop_utc).value
                 a, b = np.searchsorted(t, [t0, t1], side="left")
@@ -590,13 +649,136 @@ def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset
                 _sub(ls, "coordinates", _coords(lon[sel], lat[sel]))
         if not bad.empty:
             bf, sid = _curve_container(rf, f"rejected - {night}/{run}", hidden=True)
-            for row in bad.itertuples(index=False):
-                _placemark(bf, row, "#curve_invalid", _links(row, mode, packed), sid,
-                           hidden=True)
+            for pos in bad["_pos"]:
+                row = records[pos]
+                _placemark(bf, row, "#curve_invalid", _links_by_mode(row, modes, packed),
+                           sid, variants, hidden=True)
     for layer in extra_layers:
         _extra_layer(doc, layer)
     ET.indent(kml, space=" ")
-    return ET.tostring(kml, encoding="utf-8", xml_declaration=True) + b"\n"
+    return _serialise_variants(kml, variants, modes)
+
+
+def _records(df: pd.DataFrame) -> list:
+    """``list(df.itertuples(index=False))``: the same row objects, made once."""
+    return list(df.itertuples(index=False))
+
+
+def _links_by_mode(row, modes, packed) -> dict:
+    """The links of a curve in each mode (:func:`_links`)."""
+    return {m: _links(row, m, packed) for m in modes}
+
+
+def _serialise_variants(root, variants, modes) -> dict:
+    """Per mode ``ET.tostring(root)`` with the texts of ``variants`` for that mode.
+
+    One serialisation for all modes: each variant text is a unique marker while the
+    tree is written, then the marker is replaced by each mode's text, escaped and
+    encoded as ElementTree writes text (``&``, ``<``, ``>``; characters UTF-8 cannot
+    take as character references).  Should a marker be found anywhere else (a text
+    of the data holding it: practically never, it has a random part), each mode is
+    serialised on its own instead.
+    """
+    def plain(mode):
+        for el, texts in variants:
+            el.text = texts[mode]
+        return _tostring(root) + b"\n"
+
+    if len(modes) == 1 or not variants:
+        return {m: plain(m) for m in modes}
+    tag = secrets.token_hex(8)
+    for k, (el, _) in enumerate(variants):
+        el.text = f"\x00{tag}:{k}\x00"
+    whole = _tostring(root) + b"\n"
+    parts = re.split(rb"\x00" + tag.encode() + rb":(\d+)\x00", whole)
+    index = [int(i) for i in parts[1::2]]
+    if index != list(range(len(variants))) or tag.encode() in b"".join(parts[::2]):
+        return {m: plain(m) for m in modes}
+    out = {}
+    for m in modes:
+        enc = [_escape_cdata(texts[m]).encode("utf-8", "xmlcharrefreplace")
+               for _, texts in variants]
+        pieces = parts[:]
+        pieces[1::2] = enc
+        out[m] = b"".join(pieces)
+    return out
+
+
+class _NotPlain(Exception):
+    """A tree :func:`_tostring` does not write itself (ElementTree does)."""
+
+
+def _tostring(root) -> bytes:
+    """``ET.tostring(root, encoding="utf-8", xml_declaration=True)``, faster.
+
+    For the trees built here (every tag in the KML namespace, registered as the default
+    one; plain string attributes and texts) the same bytes, from one list of pieces
+    encoded once rather than ElementTree's writes through a text wrapper per piece;
+    any other tree goes to ElementTree.
+    """
+    out = ["<?xml version='1.0' encoding='utf-8'?>\n"]
+    try:
+        _write_element(root, out.append, f' xmlns="{_escape_attrib(KML_NS)}"')
+    except _NotPlain:
+        return ET.tostring(root, encoding="utf-8", xml_declaration=True)
+    return "".join(out).encode("utf-8", "xmlcharrefreplace")
+
+
+_NS_TAG = "{" + KML_NS + "}"
+
+
+def _write_element(elem, write, xmlns: str = "") -> None:
+    """``xml.etree.ElementTree._serialize_xml`` for a plain element of the KML namespace."""
+    tag = elem.tag
+    if not (isinstance(tag, str) and tag.startswith(_NS_TAG)) or ET._namespace_map.get(
+            KML_NS) != "":
+        raise _NotPlain
+    tag = tag[len(_NS_TAG):]
+    if "{" in tag or "}" in tag:
+        raise _NotPlain
+    text = elem.text
+    if text is not None and not isinstance(text, str):
+        raise _NotPlain
+    head = "<" + tag + xmlns
+    for k, v in elem.items():
+        if not (isinstance(k, str) and isinstance(v, str)) or "{" in k:
+            raise _NotPlain
+        head += f' {k}="{_escape_attrib(v)}"'
+    write(head)
+    if text or len(elem):
+        write(">")
+        if text:
+            write(_escape_cdata(text))
+        for e in elem:
+            _write_element(e, write)
+        write("</" + tag + ">")
+    else:
+        write(" />")
+    tail = elem.tail
+    if tail:
+        if not isinstance(tail, str):
+            raise _NotPlain
+        write(_escape_cdata(tail))
+
+
+def _escape_attrib(text: str) -> str:
+    """An attribute value as ElementTree escapes it (``ET._escape_attrib``)."""
+    for a, b in (("&", "&amp;"), ("<", "&lt;"), (">", "&gt;"), ('"', "&quot;"),
+                 ("\r", "&#13;"), ("\n", "&#10;"), ("\t", "&#09;")):
+        if a in text:
+            text = text.replace(a, b)
+    return text
+
+
+def _escape_cdata(text: str) -> str:
+    """Text as ElementTree escapes it in an element (``xml.etree.ElementTree._escape_cdata``)."""
+    if "&" in text:
+        text = text.replace("&", "&amp;")
+    if "<" in text:
+        text = text.replace("<", "&lt;")
+    if ">" in text:
+        text = text.replace(">", "&gt;")
+    return text
 
 
 def _curve_container(parent, name: str, hidden: bool = False):
@@ -616,13 +798,17 @@ def _curve_container(parent, name: str, hidden: bool = False):
     return d, sid
 
 
-def _placemark(folder, row, style: str, links: dict, sid: str, hidden: bool = False):
+def _placemark(folder, row, style: str, links: dict, sid: str, variants: list,
+               hidden: bool = False):
+    """A curve's Placemark; ``links``: mode -> its links (the balloon of each mode is a
+    variant text, see :func:`_serialise_variants`).
+    """
     pm = _sub(folder, "Placemark", id=_id("c", str(row.curve_id)))
     _sub(pm, "name", str(int(row.seq)) if pd.notna(row.seq) else str(row.curve_id))
     if hidden:
         _sub(pm, "visibility", "0")
     _sub(pm, "Snippet", _snippet(row), maxLines="1")
-    _sub(pm, "description", _balloon(row, links))
+    _variant(_sub(pm, "description"), _balloons(row, links), variants)
     if str(row.start_utc) not in ("", "nan", "None"):
         _sub(_sub(pm, "TimeStamp"), "when", str(row.start_utc))
     _sub(pm, "styleUrl", style)
@@ -652,6 +838,39 @@ def _with_paths(classifier, out_dir):
     return with_output_paths(classifier, out_dir)
 
 
+def _kmz_pictures(df: pd.DataFrame, picture_dir) -> dict:
+    """The pictures found of the located curves: curve id -> (member name, JPEG bytes)."""
+    members = {}
+    if picture_dir is not None and len(df):
+        located = df[pd.to_numeric(df["lat"], errors="coerce").notna().to_numpy()]
+        for row in located.itertuples(index=False):
+            png = Path(picture_dir) / str(row.night) / str(row.run) / "curves" / \
+                f"{int(row.seq):04d}.png"
+            if png.is_file():
+                data = _jpeg(png)
+                if data is not None:
+                    members[row.curve_id] = (picture_member(row.night, row.run, row.seq), data)
+    return members
+
+
+def _write_kmz_archive(path: Path, doc: bytes, members: dict, limits) -> Path:
+    """The KMZ (zip) of ``doc``, icon, legend and the packed pictures, atomically."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        with zipfile.ZipFile(tmp, "w") as zf:
+            info = zipfile.ZipInfo("doc.kml", _ZIP_TIME)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            zf.writestr(info, doc)
+            for name, data in ((ICON_MEMBER, icon_png()), (LEGEND_MEMBER, legend_png(limits))):
+                info = zipfile.ZipInfo(name, _ZIP_TIME)
+                zf.writestr(info, data)
+            for _, (name, data) in sorted(members.items()):
+                info = zipfile.ZipInfo(name, _ZIP_TIME)
+                info.compress_type = zipfile.ZIP_STORED  # JPEG does not deflate
+                zf.writestr(info, data)
+    return path
+
+
 def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None, *,
               out_dir=None, limits=(LOW_LIMIT, HIGH_LIMIT), extra_layers=()) -> Path:
     """Write ``campaign.kmz`` atomically.
@@ -678,32 +897,10 @@ def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None, *,
         Extra top-level folders (other stages' map layers), see :class:`KmlLayer`.
     """
     df = _with_paths(classifier, out_dir if out_dir is not None else picture_dir)
-    members = {}
-    if picture_dir is not None and len(df):
-        located = df[pd.to_numeric(df["lat"], errors="coerce").notna().to_numpy()]
-        for row in located.itertuples(index=False):
-            png = Path(picture_dir) / str(row.night) / str(row.run) / "curves" / \
-                f"{int(row.seq):04d}.png"
-            if png.is_file():
-                data = _jpeg(png)
-                if data is not None:
-                    members[row.curve_id] = (picture_member(row.night, row.run, row.seq), data)
+    members = _kmz_pictures(df, picture_dir)
     doc = build_kml_document(df, tracks, frozenset(members), mode="kmz", limits=limits,
                              extra_layers=extra_layers)
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        with zipfile.ZipFile(tmp, "w") as zf:
-            info = zipfile.ZipInfo("doc.kml", _ZIP_TIME)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, doc)
-            for name, data in ((ICON_MEMBER, icon_png()), (LEGEND_MEMBER, legend_png(limits))):
-                info = zipfile.ZipInfo(name, _ZIP_TIME)
-                zf.writestr(info, data)
-            for _, (name, data) in sorted(members.items()):
-                info = zipfile.ZipInfo(name, _ZIP_TIME)
-                info.compress_type = zipfile.ZIP_STORED  # JPEG does not deflate
-                zf.writestr(info, data)
-    return path
+    return _write_kmz_archive(path, doc, members, limits)
 
 
 def write_kml_file(path, classifier: pd.DataFrame, tracks=None, *, out_dir=None,
@@ -714,3 +911,26 @@ def write_kml_file(path, classifier: pd.DataFrame, tracks=None, *, out_dir=None,
     doc = build_kml_document(df, tracks, mode="kml", limits=limits, extra_layers=extra_layers)
     atomic_write_bytes(path, doc)
     return path
+
+
+def write_kml_and_kmz(kml_path, kmz_path, classifier: pd.DataFrame, tracks=None,
+                      picture_dir=None, *, out_dir=None, limits=(LOW_LIMIT, HIGH_LIMIT),
+                      extra_layers=(), progress=None) -> tuple:
+    """Write ``campaign.kml`` and ``campaign.kmz`` from one build of the document.
+
+    The same files as :func:`write_kml_file` and :func:`write_kmz` (byte for byte:
+    :func:`build_kml_documents`), in half the time.  ``kmz_path`` must be named as
+    the KML's icon links say (``kmz_name``: its file name).  ``progress``: called
+    with no argument once the KML is written.  Returns (kml path, kmz path).
+    """
+    kml_path, kmz_path = Path(kml_path), Path(kmz_path)
+    df = _with_paths(classifier, out_dir if out_dir is not None else picture_dir)
+    members = _kmz_pictures(df, picture_dir)
+    docs = build_kml_documents(df, tracks, frozenset(members), modes=("kml", "kmz"),
+                               limits=limits, extra_layers=extra_layers,
+                               kmz_name=kmz_path.name)
+    atomic_write_bytes(kml_path, docs["kml"])
+    if progress is not None:
+        progress()
+    _write_kmz_archive(kmz_path, docs["kmz"], members, limits)
+    return kml_path, kmz_path

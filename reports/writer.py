@@ -39,8 +39,7 @@ from .classifier import with_output_paths, write_classifier
 from ..pipeline.stats import HIGH_LIMIT, LOW_LIMIT
 from .csvsafe import neutralise
 from .curves import write_curve_tsv
-from .kml import write_kml
-from .kmz import write_kmz
+from .kmz import write_kml_and_kmz
 from .progress import null_progress, stage_iter
 from .statistics_tables import write_statistics_tables
 
@@ -149,12 +148,11 @@ def write_outputs(result, skip=frozenset(), progress=None, *, extra_layers=()) -
     classes = getattr(result.config, "classes", None)
     limits = (classes.low, classes.high) if classes is not None else (LOW_LIMIT, HIGH_LIMIT)
     hook("campaign.kmz", 0, 2)
-    write_kml(out / "campaign.kml", df, tracks, out_dir=out, limits=limits,
-              extra_layers=extra_layers)
-    hook("campaign.kmz", 1, 2)
-    write_kmz(out / "campaign.kmz", df, tracks,
-              picture_dir=None if "pictures" in skip else out, out_dir=out, limits=limits,
-              extra_layers=extra_layers)
+    # one build of the document for both files (the same bytes as write_kml + write_kmz)
+    write_kml_and_kmz(out / "campaign.kml", out / "campaign.kmz", df, tracks,
+                      picture_dir=None if "pictures" in skip else out, out_dir=out,
+                      limits=limits, extra_layers=extra_layers,
+                      progress=lambda: hook("campaign.kmz", 1, 2))
     hook("campaign.kmz", 2, 2)
     atomic_write_text(out / "provenance.json", provenance_json(result) + "\n")
     write_statistics_tables(out, result.statistics)
