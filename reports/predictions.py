@@ -187,7 +187,7 @@ def _temperature_html(t: pd.DataFrame) -> str:
                 html.escape(str(g["note"].iloc[0])),
             ]
         )
-    return _html_table(["rheology", "S_0", "f_max at 5 °C", "f_max at 15 °C", "how"], rows)
+    return _html_table(["rheology", "S0 (thermal)", "f_max at 5 °C", "f_max at 15 °C", "how"], rows)
 
 
 def predictions_html(table: pd.DataFrame) -> str:
@@ -228,7 +228,7 @@ def predictions_html(table: pd.DataFrame) -> str:
                 "curves",
                 "f at 15 %",
                 "f at 5 %",
-                "f_max",
+                "f max",
                 "gain 5 % vs 15 %",
                 "gain optimum vs 15 %",
             ],
@@ -240,8 +240,8 @@ def predictions_html(table: pd.DataFrame) -> str:
             [
                 "curve",
                 "source",
-                "f_max",
-                "slip at f_max [%]",
+                "f max",
+                "slip at f max [%]",
                 "f at 15 %",
                 "gain 5 %",
                 "gain optimum",
@@ -342,13 +342,15 @@ def predictions_kml_layer(table: pd.DataFrame, classifier: pd.DataFrame, *, visi
     thr = float(det["value"].iloc[0]) if len(det) else float("nan")
     points = tuple(
         KmlPoint(
-            name=name,
+            name=str(int(str(name).rsplit("/", 1)[-1])) if str(name).rsplit("/", 1)[-1].isdigit()
+            else str(name),  # the cycle number as label (short), the curve id in the data
             lon=lon,
             lat=lat,
             description="<br/>".join(html.escape(x) for x in desc.split("\n")),
             snippet=style.replace("_", " "),
             colour=DETECTION_STYLES[style],
-            data=(("detector", style), *(("line", x) for x in desc.split("\n"))),
+            data=(("curve", name), ("detector", style),
+                  *(("line", x) for x in desc.split("\n"))),
         )
         for name, lon, lat, desc, style in predictions_kml_folder(table, classifier)
     )

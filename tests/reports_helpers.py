@@ -53,7 +53,8 @@ def fresh_results(result):
 
     runs = [process_run(spec, result.campaign.calibration, result.config)
             for spec in result.campaign.runs]
-    return types.SimpleNamespace(campaign=result.campaign, runs=runs, config=result.config)
+    return types.SimpleNamespace(campaign=result.campaign, runs=runs, config=result.config,
+                                 predictions=result.predictions)
 
 
 def run_dir(out: Path, night: str, run: str) -> Path:

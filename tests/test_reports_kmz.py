@@ -89,6 +89,8 @@ def test_gdal_reads_one_point_per_valid_curve(sim):
     for layer, _ in pyogrio.list_layers(kmz):
         meta, _, geom, fields = raw.read(kmz, layer=layer)
         names = list(meta["fields"])
+        if "curve_id" not in names:  # another stage's layer (the predictions)
+            continue
         for i, wkb in enumerate(geom):
             if wkb is None or struct.unpack("<I" if wkb[0] == 1 else ">I", wkb[1:5])[0] & 0xFF != 1:
                 continue
@@ -110,7 +112,8 @@ def test_folders_timestamps_styles_and_pictures(sim):
     kmz = zipfile.ZipFile(out / "campaign.kmz")
     points = [(p, pm) for p, pm in _placemarks(out / "campaign.kmz")
               if type(pm.geometry).__name__ == "Point"]
-    points = [(p, pm) for p, pm in points if not p[-1][0].startswith("rejected")]
+    points = [(p, pm) for p, pm in points if not p[-1][0].startswith("rejected")
+              and not p[0][0].startswith("predictions")]  # another stage's layer
     assert len(points) == len(valid)
     for path, pm in points:
         cid = _data(pm)["curve_id"]
@@ -169,6 +172,10 @@ def test_kmz_deterministic(sim, tmp_path):
     tracks = {(r.night, r.run): r.signals["gps"] for r in result.runs}
     from trispec.reports.classifier import classifier_frame
 
+    from trispec.reports.predictions import predictions_kml_layer
+
     rows = [row for r in result.runs for row in r.rows]
-    write_kmz(tmp_path / "again.kmz", classifier_frame(rows), tracks, picture_dir=out)
+    layers = (predictions_kml_layer(result.predictions, classifier_frame(rows)),)
+    write_kmz(tmp_path / "again.kmz", classifier_frame(rows), tracks, picture_dir=out,
+              extra_layers=layers)
     assert (tmp_path / "again.kmz").read_bytes() == (out / "campaign.kmz").read_bytes()
