@@ -140,3 +140,28 @@ def test_schema_descriptions_and_shipped_layout():
         return leaves(node["first"]) + leaves(node["second"])
 
     assert sorted(leaves(layout["layout"])) == sorted(layout["configById"])
+
+
+def test_messages_validate_against_the_official_foxglove_schemas(sim):
+    """Every message on a foxglove.* channel is valid under the official Foxglove JSON
+    schema of its type (tests/data/foxglove, from github.com/foxglove/schemas)."""
+    jsonschema = pytest.importorskip("jsonschema")
+    from pathlib import Path
+
+    here = Path(__file__).parent / "data" / "foxglove"
+    official = {f"foxglove.{p.stem}": json.loads(p.read_text()) for p in here.glob("*.json")}
+    _, result, _, out = sim
+    checked = collections.Counter()
+    for r in result.runs:
+        with open(run_dir(out, r.night, r.run) / f"{r.run}.mcap", "rb") as fh:
+            reader = mcap_reader.make_reader(fh)
+            for schema, channel, message in reader.iter_messages():
+                if schema.name not in official:
+                    continue
+                # the schema in the file has every official field (LocationFix also a
+                # newer optional `color`), and each message obeys the official schema
+                assert json.loads(schema.data)["properties"].keys() >= \
+                    official[schema.name]["properties"].keys(), schema.name
+                jsonschema.validate(json.loads(message.data), official[schema.name])
+                checked[schema.name] += 1
+    assert {"foxglove.LocationFix", "foxglove.CompressedImage", "foxglove.Log"} <= set(checked)
