@@ -71,7 +71,7 @@ def _check_out_dir(campaign, out_dir: Path) -> None:
 
 def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights=(),
                      workers: int = 1, progress=None, skip=frozenset(), force: bool = False,
-                     scheduler=None, stage_progress=None, clip_mode: str = "overlay",
+                     scheduler=None, stage_progress=None, clip_mode: str = "lossless",
                      clip_cameras=(1,), notify=None) -> CampaignResult:
     """Process a campaign incrementally and write all outputs into ``out_dir``.
 
@@ -97,6 +97,10 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
         every output (OUT need not be shared).
     stage_progress : callable, optional
         ``stage_progress(stage, done, total)`` for the writers' progress bars.
+    clip_mode : {'lossless', 'overlay'}
+        ``lossless`` (the default, as the CLI's ``--clips copy``): the recorded JPEG
+        frames copied, the overlay as an ``.srt`` subtitle beside each clip;
+        ``overlay``: the text burned into re-encoded frames.
     notify : callable, optional
         ``notify(message)`` for campaign-level warnings (directories of the campaign not
         followed, damaged records left out, a lost worker pool); by default they are

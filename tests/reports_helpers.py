@@ -41,7 +41,7 @@ def simulated(tmp_path_factory, key: str = "video"):
     cfg = dataclasses.replace(cfg, frames_per_segment=100)
     sim = simulate_campaign(root / "sim", cfg)
     out = root / "out"
-    result = run_campaign(sim.campaign_dir, out)
+    result = run_campaign(sim.campaign_dir, out, clip_mode="overlay")  # the burned-in text is tested
     df = pd.read_csv(out / "classifier.csv", dtype={"run": str})
     _CACHE[key] = (sim, fresh_results(result), df, out)
     return _CACHE[key]
