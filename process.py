@@ -244,7 +244,7 @@ def _extra_sections(out_dir: Path, result: CampaignResult, notify) -> list:
     written it into OUT (its model file says which model and when)."""
     sections = []
     if result.predictions is not None:
-        sections.append(("Predictions for trains", predictions_html(result.predictions)))
+        sections.append((None, predictions_html(result.predictions)))  # has its heading
     csv_path, model_path = out_dir / "spectral_friction.csv", out_dir / "spectral_model.json"
     if csv_path.is_file() and model_path.is_file():
         import json
@@ -256,8 +256,8 @@ def _extra_sections(out_dir: Path, result: CampaignResult, notify) -> list:
         try:
             pred = pd.read_csv(csv_path, dtype={"run": str, "night": str})
             doc = json.loads(model_path.read_text(encoding="utf-8"))
-            sections.append(("Friction from the spectral cameras",
-                             spectral_html(pred, doc.get("evaluation"), doc.get("provenance"))))
+            sections.append((None, spectral_html(pred, doc.get("evaluation"),
+                                                 doc.get("provenance"))))
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
             notify(f"{csv_path}: spectral predictions not shown in the report ({exc})")
     return sections

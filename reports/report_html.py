@@ -649,6 +649,7 @@ def build_page(df: pd.DataFrame, title: str, *, statistics,
         ``(night, run) -> {"lat", "lon"}`` GPS tracks drawn under the map.
     extra_sections : sequence of (str, str)
         ``(title, html_fragment)`` appended before the footer (other stages' sections;
+        a title of None adds no heading, for a fragment that has its own;
         the title is escaped, the fragment is taken as HTML).
     page_of : callable, optional
         ``night -> page file`` for the night links of the runs table.
@@ -759,8 +760,8 @@ def build_page(df: pd.DataFrame, title: str, *, statistics,
         parts += ["<details><summary>list of the rejected curves</summary><table>"
                   "<tr><th>curve</th><th>reasons</th><th>files</th></tr>" + "".join(items)
                   + "</table></details>"]
-    for title, fragment in extra_sections:
-        parts += [f"<h2>{html.escape(str(title))}</h2>", str(fragment)]
+    for title, fragment in extra_sections:  # no title: the fragment has its own heading
+        parts += ([f"<h2>{html.escape(str(title))}</h2>"] if title else []) + [str(fragment)]
     parts += [provenance_html(df, config, out_dir), "</body></html>\n"]
     return "\n".join(parts), {k: v for k, v in pngs.items() if v is not None}
 

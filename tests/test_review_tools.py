@@ -387,3 +387,21 @@ def test_top_level_help_summaries_are_whole_lines():
     out = CliRunner().invoke(cli, ["--help"], terminal_width=80).output
     body = out.split("Commands:")[1].strip().splitlines()
     assert len(body) == len(COMMANDS)  # one line each: nothing wrapped or cut
+
+
+def test_sections_of_other_stages_have_one_heading_each(tmp_path):
+    """The predictions fragment brings its own heading: the report shows it once."""
+    import shutil
+
+    from click.testing import CliRunner
+
+    from trispec.cli import cli
+
+    sample = Path(__file__).resolve().parents[1] / "sample_data" / "campaign"
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["run", str(sample), "-o", str(out), "-q",
+                                   "--skip", "clips,pictures,mcap"])
+    assert res.exit_code == 0, res.output
+    index = (out / "report" / "index.html").read_text(encoding="utf-8")
+    assert index.count("<h2>Predictions for trains</h2>") == 1
+    shutil.rmtree(out)
