@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
 from conftest import make_campaign
+from test_fuzz_readers import _clean_lines  # the fuzz tests' clean lines
 from trispec.ingest import readers
 from trispec.ingest.readers import LOG_COLUMNS, LogFormatError, decode_stamps, read_log
 
@@ -87,23 +88,6 @@ def test_fast_path_takes_clean_blocks(real_logs, monkeypatch):
 
 
 # -- fuzzed logs ---------------------------------------------------------------------
-
-def _clean_lines(kind: str, n: int, rng: np.random.Generator) -> list[bytes]:
-    lines = []
-    t0 = np.datetime64("2008-10-14T23:15:07", "us")
-    for i in range(n):
-        t = (t0 + np.timedelta64(int(i * 1000 + rng.integers(0, 200)), "us")).astype(str)
-        vals = []
-        for _, vk in LOG_COLUMNS[kind]:
-            if vk == "uint32":
-                vals.append(str(int(rng.integers(0, 2**32))))
-            elif vk == "int":
-                vals.append(str(int(rng.integers(0, 3))))
-            else:
-                vals.append(f"{rng.normal():.4f}")
-        lines.append((t + "Z\t" + "\t".join(vals)).encode())
-    return lines
-
 
 #: Field texts the line-exact path accepts or refuses, for the fast path to get right.
 ODD_FIELDS = [b"+1.5", b"1.", b".5", b"-.5", b"1e5", b"1E+05", b"007", b"-0", b"+0", b"+5",
