@@ -15,16 +15,9 @@ import pytest
 from click.testing import CliRunner
 
 from trispec.cli.invert import curve_context, invert
+from test_rheology_stage import LOW_LAYER  # the stage tests' low layer
 from trispec.simulator.rheology_layers import RheologyCurveClass
 
-LOW_LAYER = {
-    "model": "eyring",
-    "eyring_stress": 12e6,
-    "viscosity": 0.6,
-    "pressure_viscosity_index": 0.46,
-    "temperature_viscosity_index": 1.2,
-    "inlet_temperature": 10.0,
-}
 
 
 @pytest.fixture(scope="module")
