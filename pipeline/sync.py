@@ -536,8 +536,11 @@ def _robust_size(x: np.ndarray) -> float:
 def _group_robust_size(x: np.ndarray, group: np.ndarray, n_groups: int):
     """Per group: 1.4826 x median |x| over the finite values, and their number.
 
-    One stable sort by group (the groups come in runs: cheap), then a median per group
-    (a loop over the decision units, not over samples).
+    One stable sort by group (the groups come in runs: cheap), then the middle
+    element(s) of each group by ``np.partition`` (a loop over the decision units, not
+    over samples): the value of ``np.median``, which partitions the same way and
+    averages the two middle elements of an even group as ``(a + b) / 2``, without its
+    per-call overhead (a run has hundreds of units).
     """
     ok = np.isfinite(x)
     g, v = group[ok], np.abs(x[ok])
@@ -547,7 +550,15 @@ def _group_robust_size(x: np.ndarray, group: np.ndarray, n_groups: int):
         vs = v[np.argsort(g, kind="stable")]
         ends = np.cumsum(count)
         for j in np.flatnonzero(count):   # one median per decision unit
-            med[j] = 1.4826 * np.median(vs[ends[j] - count[j]:ends[j]])
+            c = int(count[j])
+            seg = vs[ends[j] - c:ends[j]]
+            k = c // 2
+            if c % 2:
+                m = np.partition(seg, k)[k]
+            else:
+                part = np.partition(seg, (k - 1, k))
+                m = (part[k - 1] + part[k]) / 2
+            med[j] = 1.4826 * m
     return med, count
 
 
@@ -1091,7 +1102,16 @@ def stamp_outliers(t_ns: np.ndarray, max_step_s: float) -> np.ndarray:
     idx = np.flatnonzero(~bad)
     if len(idx) < 2:
         return bad
-    order = idx[np.argsort(t[idx], kind="stable")]
+    ti = t[idx]
+    # stamps already in order (the usual case) need no sort: the stable sort of sorted
+    # stamps is the identity; without a wide step they are one group, the bulk
+    step = np.diff(ti)
+    if bool(np.all(step >= 0)):
+        if not bool(np.any(step > max_step_s * 1e9)):
+            return bad          # in order and no wide step: all one bulk
+        order = idx
+    else:
+        order = idx[np.argsort(ti, kind="stable")]
     group = np.concatenate([[0], np.cumsum(np.diff(t[order]) > max_step_s * 1e9)])
     bulk = int(np.argmax(np.bincount(group)))
     bad[order[group != bulk]] = True

@@ -151,3 +151,60 @@ def test_fast_serialiser_writes_elementtrees_bytes(monkeypatch):
     monkeypatch.setattr(kmz, "_tostring", lambda r: ET.tostring(r, encoding="utf-8",
                                                                 xml_declaration=True))
     assert fast == kmz.build_kml_documents(df, None, frozenset({"n/101/0002"}))
+
+
+def _group_robust_size_plain(x, group, n_groups):
+    """The plain computation the partition loop replaces: np.median per group."""
+    ok = np.isfinite(x)
+    g, v = group[ok], np.abs(x[ok])
+    count = np.bincount(g, minlength=n_groups)
+    med = np.full(n_groups, np.nan)
+    for j in np.flatnonzero(count):
+        med[j] = 1.4826 * np.median(v[g == j])
+    return med, count
+
+
+def test_group_robust_size_equals_median_per_group():
+    rng = np.random.default_rng(13)
+    for trial in range(200):
+        n = int(rng.integers(1, 2000))
+        n_groups = int(rng.integers(1, 30))
+        group = rng.integers(0, n_groups, n)
+        if trial % 2:
+            group = np.sort(group)            # decision units come in runs
+        x = rng.normal(size=n) * 10.0 ** rng.uniform(-9, 3)
+        if trial % 3 == 0:
+            x = np.round(x, 1)                # ties, even groups of equal values
+        x[rng.random(n) < 0.1] = np.nan       # no evidence there
+        got = sync._group_robust_size(x, group, n_groups + 2)
+        want = _group_robust_size_plain(x, group, n_groups + 2)
+        assert np.array_equal(got[0], want[0], equal_nan=True)
+        assert np.array_equal(got[1], want[1])
+
+
+def _stamp_outliers_plain(t_ns, max_step_s):
+    t = np.asarray(t_ns, np.int64)
+    bad = (t < sync._UTC_MIN_NS) | (t >= sync._UTC_MAX_NS)
+    idx = np.flatnonzero(~bad)
+    if len(idx) < 2:
+        return bad
+    order = idx[np.argsort(t[idx], kind="stable")]
+    group = np.concatenate([[0], np.cumsum(np.diff(t[order]) > max_step_s * 1e9)])
+    bulk = int(np.argmax(np.bincount(group)))
+    bad[order[group != bulk]] = True
+    return bad
+
+
+def test_stamp_outliers_in_order_shortcut_as_the_sort():
+    rng = np.random.default_rng(4)
+    t0 = 1_224_028_800 * 10**9
+    for trial in range(100):
+        n = int(rng.integers(2, 500))
+        t = t0 + np.cumsum(rng.integers(0, 3 * 10**9, n))   # repeats and wide steps
+        if trial % 4 == 1:
+            t[rng.integers(0, n)] = 0                         # 1970
+        if trial % 4 == 2:
+            rng.shuffle(t)                                    # not in order
+        if trial % 4 == 3:
+            t = t0 + np.arange(n) * 10**6                     # in order, one bulk
+        assert np.array_equal(sync.stamp_outliers(t, 2.0), _stamp_outliers_plain(t, 2.0))
