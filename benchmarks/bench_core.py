@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import shutil
 import subprocess
 import sys
@@ -85,13 +86,33 @@ def pyarrow_parse(path: Path) -> int:
     return tab.num_rows
 
 
-def best_of(repeat: int, func):
-    """(least wall time of ``repeat`` calls [s], the last result)."""
+#: CPU seconds [s] of the last best_of's fastest call: this process (every thread) and
+#: its reaped children (the worker pool, joined before process_campaign returns).
+LAST_CPU = {}
+
+
+def _cpu() -> float:
+    s = resource.getrusage(resource.RUSAGE_SELF)
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
+
+
+def best_of(repeat: int, func, key: str | None = None):
+    """(least wall time of ``repeat`` calls [s], the last result).
+
+    With ``key``, the CPU time of the fastest call goes into ``LAST_CPU[key]``: on a
+    machine shared with other work the wall time of both sides of a ratio grows with
+    the load, the CPU time much less.
+    """
     best, out = float("inf"), None
     for _ in range(max(1, repeat)):
-        t = time.perf_counter()
+        c, t = _cpu(), time.perf_counter()
         out = func()
-        best = min(best, time.perf_counter() - t)
+        wall, cpu = time.perf_counter() - t, _cpu() - c
+        if wall < best:
+            best = wall
+            if key:
+                LAST_CPU[key] = cpu
     return best, out
 
 
@@ -116,14 +137,16 @@ def stages(campaign: Path, work: Path, repeat: int, workers: int,
     calibs = [load_calibration(camp.calibration, s.night_calibration) for s in camp.runs]
 
     out = {"log_mb": size / 1e6, "runs": len(camp.runs)}
-    out["baseline_s"], rows = best_of(repeat, lambda: sum(pyarrow_parse(p) for p in files))
+    out["baseline_s"], rows = best_of(repeat, lambda: sum(pyarrow_parse(p) for p in files),
+                                      "baseline")
     out["rows"] = rows
-    out["read_s"], logs = best_of(repeat, lambda: [read_run_logs(s, cfg)[0] for s in camp.runs])
+    out["read_s"], logs = best_of(repeat, lambda: [read_run_logs(s, cfg)[0] for s in camp.runs],
+                                  "read")
 
     def sync_cycles():
         return [cut_cycles(synchronise(s, lg, c, cfg), cfg).cycles
                 for s, lg, c in zip(camp.runs, logs, calibs, strict=True)]
-    out["sync_cycles_s"], cycles = best_of(repeat, sync_cycles)
+    out["sync_cycles_s"], cycles = best_of(repeat, sync_cycles, "sync_cycles")
     logs = None   # free the tables
     out["cycles"] = sum(len(c) for c in cycles)
     out["fit_s"], _ = best_of(1, lambda: [_fit(c, cfg) for c in cycles])
@@ -145,7 +168,7 @@ def stages(campaign: Path, work: Path, repeat: int, workers: int,
         dest = work / "core_out"
         shutil.rmtree(dest, ignore_errors=True)
         return process_campaign(campaign, dest, cfg, skip=set(SKIP), workers=workers)
-    out["core_s"], res = best_of(repeat, core)
+    out["core_s"], res = best_of(repeat, core, "core")
     out["core_cycles"] = sum(len(r.rows) for r in res.runs)
     out["workers"] = workers
     out["core_more"] = {}
@@ -153,7 +176,9 @@ def stages(campaign: Path, work: Path, repeat: int, workers: int,
         if w != workers:
             out["core_more"][w], _ = best_of(
                 repeat, lambda w=w: process_campaign(
-                    campaign, _fresh(work / "core_out"), cfg, skip=set(SKIP), workers=w))
+                    campaign, _fresh(work / "core_out"), cfg, skip=set(SKIP), workers=w),
+                f"core_{w}")
+    out["cpu"] = dict(LAST_CPU)
     return out
 
 
@@ -202,6 +227,14 @@ def markdown(r: dict) -> str:
               + "".join(f", **{b / t:.2f} x** with workers = {w}"
                         for w, t in sorted(r.get("core_more", {}).items()))
               + " (target >= 0.3; pyarrow parses on every core)."]
+    cpu = r.get("cpu", {})
+    if "baseline" in cpu:
+        cb = cpu["baseline"]
+        lines += ["", "CPU time (this process and its workers) of the same calls, which depends "
+                  "much less on the load of the machine: baseline "
+                  f"{cb:.2f} s; " + "; ".join(
+                      f"{k.replace('_', ' = ', 1) if k.startswith('core_') else k} {v:.2f} s "
+                      f"({v / cb:.2f} x)" for k, v in cpu.items() if k != "baseline") + "."]
     if r.get("memory"):
         lines += ["", "| run length | peak RSS [MB] | wall [s] |", "| --- | ---: | ---: |"]
         lines += [f"| {h:g} h | {m:.0f} | {w:.1f} |" for h, (w, m) in r["memory"].items()]
@@ -245,6 +278,16 @@ def main(argv=None):
           "target >= 0.3)")
     for w, t in sorted(r["core_more"].items()):
         print(f"  core-pass throughput ratio         {b / t:7.2f}  (workers {w})")
+    cpu = r.get("cpu", {})
+    if "baseline" in cpu:
+        cb = cpu["baseline"]
+        print(f"  CPU time [s] (this process and its workers; less sensitive to load):")
+        print(f"    baseline {cb:.2f}" + "".join(
+            f", {k} {v:.2f} ({v / cb:.2f} x)" for k, v in cpu.items() if k != "baseline"))
+        for k in ("core", *(f"core_{w}" for w in sorted(r["core_more"]))):
+            if k in cpu:
+                print(f"  core-pass CPU ratio ({k:7s})         {cb / cpu[k]:7.2f}  "
+                      "(baseline CPU / core-pass CPU)")
     per_tsv = 1e3 * r["tsv_s"] / max(r["tsv_files"], 1)
     print(f"  per curve TSV (text and atomic write) {per_tsv:5.2f} ms")
 

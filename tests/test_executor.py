@@ -1,0 +1,23 @@
+"""The local worker pool of :mod:`trispec.pipeline.executor`."""
+
+from __future__ import annotations
+
+import os
+
+import pyarrow as pa
+
+from trispec.pipeline.executor import mapper
+
+
+def _arrow_threads(_):
+    return pa.cpu_count(), os.getpid()
+
+
+def test_pool_workers_share_the_cores_for_arrow():
+    # each of N workers parses with its share of the cores, not with all of them
+    before = pa.cpu_count()
+    with mapper(2, None) as pmap:
+        got = pmap(_arrow_threads, range(8))
+    assert {n for n, _ in got} == {max(1, (os.cpu_count() or 1) // 2)}
+    assert os.getpid() not in {pid for _, pid in got}     # ran in the workers
+    assert pa.cpu_count() == before                         # the parent keeps its threads
