@@ -34,7 +34,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trispec.model.contact import combined_radii, hertz_contact, reduced_modulus
+from trispec.model.contact import (
+    combined_radii,
+    hertz_coefficients,
+    hertz_contact,
+    reduced_modulus,
+)
 from trispec.model.errors import ModelInputError, check_option
 from trispec.model.film import (
     central_film_thickness,
@@ -136,6 +141,51 @@ class MeasuringContact:
     def with_load(self, normal_load: float) -> "MeasuringContact":
         """Return the same geometry under another normal load [N]."""
         return contact_from_radii(self.radius_x, self.radius_y, normal_load, self.reduced_modulus)
+
+    def with_loads(self, normal_loads) -> list:
+        """:meth:`with_load` for many loads [N] at once: a list of contacts.
+
+        Notes
+        -----
+        The Hertz ellipse of Eq. E.1-E.14 as ``model.contact.hertz_contact`` computes
+        it, with its costly part, the ellipticity ``kappa`` (the root of Eq. E.24) and
+        the elliptic integrals, which depend on the radii only, solved once
+        (``model.contact.hertz_coefficients``); the semi-axes, area and mean pressure
+        of each load then follow from the same scalar operations as in
+        ``hertz_contact``, so every contact equals ``with_load``'s bit for bit (a
+        test holds them equal).
+        """
+        f = np.asarray(normal_loads, dtype=float).reshape(-1)
+        if f.size == 0:
+            return []
+        bad = ~(np.isfinite(f) & (f > 0))
+        if bad.any():
+            raise RheologyError(
+                f"normal_load must be a positive number of newtons, got {f[bad][0]!r}."
+            )
+        rx = np.asarray(float(self.radius_x), dtype=float)
+        ry = np.asarray(float(self.radius_y), dtype=float)
+        e = np.asarray(float(self.reduced_modulus), dtype=float)
+        a_star, b_star, _, _ = hertz_coefficients(rx / ry)
+        r = 1.0 / (1.0 / rx + 1.0 / ry)
+        out = []
+        for fi in f:  # Eq. E.1, E.2, E.4 per load, as hertz_contact
+            load = np.asarray(float(fi), dtype=float)
+            scale = (3.0 * load * r / e) ** (1.0 / 3.0)
+            a = a_star * scale
+            b = b_star * scale
+            area = np.pi * a * b
+            out.append(MeasuringContact(
+                radius_x=float(self.radius_x),
+                radius_y=float(self.radius_y),
+                normal_load=float(fi),
+                reduced_modulus=float(self.reduced_modulus),
+                semi_axis_x=float(a),
+                semi_axis_y=float(b),
+                mean_pressure=float(load / area),
+                area=float(area),
+            ))
+        return out
 
 
 def contact_from_radii(radius_x, radius_y, normal_load, modulus) -> MeasuringContact:

@@ -335,6 +335,7 @@ _TABLE = []
 
 
 _TABLE_PAD = 4  # nodes beyond each end, so that the spline's end conditions stay outside
+_TABLE_ROWS_PER_CHUNK = 8  # rows of u per quadrature call when the table is built
 
 
 def _eyring_table():
@@ -349,9 +350,26 @@ def _eyring_table():
         w = _TABLE_W[0] + _TABLE_W[2] * np.arange(-pad, nw + 1 + pad)
         xi = np.exp(u)[:, None]
         d = np.hypot(1.0, xi) * np.exp(w)[None, :]
-        f = ellipse_friction(xi, d, law="eyring", method="analytic")
+        # the quadrature node by node, a few rows of u at a time (the same element-wise
+        # values as one call, at half the time: the work arrays stay in cache)
+        step = _TABLE_ROWS_PER_CHUNK
+        f = np.concatenate([
+            ellipse_friction(xi[i : i + step], d[i : i + step], law="eyring", method="analytic")
+            for i in range(0, xi.shape[0], step)
+        ])
         _TABLE.append(ndimage.spline_filter(np.log(f / np.arcsinh(xi)), order=3, mode="nearest"))
     return _TABLE[0]
+
+
+def _install_eyring_table(coefficients):
+    """Use the B-spline coefficients of :func:`_eyring_table` made by another process.
+
+    For process pools and clusters: the parent builds the table once and ships it with
+    the tasks, so that the workers do not each build it again (same array, same
+    values).  A table already built here is kept.
+    """
+    if not _TABLE and coefficients is not None:
+        _TABLE.append(np.asarray(coefficients, dtype=float))
 
 
 def eyring_ellipse_friction_table(xi, deborah):

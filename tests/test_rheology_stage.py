@@ -121,7 +121,10 @@ def test_campaign_low_layer_comes_back_in_rheology_csv(tmp_path):
 
 
 def test_per_curve_fits_on_a_process_pool_equal_the_serial_ones(tmp_path):
-    """The per-curve step mapped over other processes (run --workers N) changes nothing."""
+    """The inversion mapped over other processes (run --workers N) changes nothing.
+
+    The curves go out in parts (``invert.BULK_PART_CURVES``), each one batched task.
+    """
     from concurrent.futures import ProcessPoolExecutor
 
     df, curves, fits = _campaign()
@@ -136,7 +139,7 @@ def test_per_curve_fits_on_a_process_pool_equal_the_serial_ones(tmp_path):
 
         pooled = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None, mapper=mapper,
                                   **kw)
-    assert calls == [4]                      # the representative and the three valid low
+    assert calls == [2]  # the representative and the three valid low curves, in two parts
     pd.testing.assert_frame_equal(serial, pooled)
 
 

@@ -24,9 +24,12 @@ Modules
     :class:`InversionResult` and the status of each parameter.
 ``select``
     The model choice (BIC, :func:`eyring_misfit`).
+``batch``
+    The full-film model of many curves with its implicit Jacobian, and its batched
+    Levenberg-Marquardt.
 ``invert``
-    The fits: one curve (:func:`invert_curve`), many (:func:`invert_many`), a class
-    (:func:`fit_class`).
+    The fits: one curve (:func:`invert_curve`, the per-curve reference), many
+    (:func:`invert_many`), a class (:func:`fit_class`).
 ``stage``
     Which curves of a campaign are inverted and the table (:func:`rheology_table`).
 
@@ -58,9 +61,17 @@ criterion, is in ``InversionResult.reason`` and ``.criteria``.
 Bulk
 ----
 :func:`invert_many` fits BL, Eyring and Maxwell-Eyring each in one batched
-Levenberg-Marquardt over all curves (the Maxwell-Eyring field of App. H tabulated,
-``model.viscoelastic.eyring_ellipse_friction_table``, warm-started from the Eyring
-fits); the contact is made once per load.
+Levenberg-Marquardt over all curves.  The Eyring and Maxwell-Eyring fits run on
+``batch.FullFilmBatch``: ``model.layer.ehl_cof`` point for point, with what does not
+depend on the fitted parameters (operating points, heating coefficient, the contact,
+made once per load) computed once, the heating fixed point (App. D) solved only where
+not yet converged and warm-started from the previous step, and the Jacobian implicit
+(``dF*/dtheta = F_theta / (1 - c F_T)``) in closed form, so that an iteration costs
+one fixed-point solve; the Maxwell-Eyring field of App. H is tabulated
+(``model.viscoelastic.eyring_ellipse_friction_table``), the fits are warm-started
+from the Eyring ones and run only where the score test says the curve can identify
+``G'``.  With a ``mapper`` the curves are inverted in parts on other processes (the
+answers are those of one batch); :func:`fit_class` starts from the per-curve fits.
 
 Field curves
 ------------

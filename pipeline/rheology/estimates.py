@@ -144,6 +144,11 @@ def eyring_tangent(shear_stress, shear_rate, degree=4):
         )
     xk = grid[k] * xs + x0
     ln_gd0 = xk - float(p(grid[k])) / tau0
+    if not -700.0 < ln_gd0 < 700.0:  # a slope near 0: the tangent crosses tau = 0 nowhere
+        raise RheologyError(
+            f"The tangent of slope {tau0:.3g} Pa crosses zero stress at ln(gammadot) = "
+            f"{ln_gd0:.3g}: no Eyring behaviour to read (Eq. 4.4)."
+        )
     return TangentResult(
         eyring_stress=tau0,
         apparent_viscosity=tau0 / (2.0 * math.exp(ln_gd0)),

@@ -10,22 +10,29 @@ Speed
 -----
 Low-friction layers on the measuring wheel run in full film, so the inversion
 evaluates the full-film model directly (``model.layer.ehl_cof``) on a curve binned to
-at most ``max_points`` slips.  :func:`invert_many` fits the BL and Eyring models of
-all curves in one batched Levenberg-Marquardt
-(:func:`trispec.pipeline.lsq.batched_least_squares`), one vectorised forward
-evaluation per trial for all curves; the Maxwell-Eyring fits of the curves Eyring
-cannot describe run in one such batch as well (:func:`fit_maxwell_batch`), with the
-App. H field tabulated (:data:`MAXWELL_METHOD`).
+at most ``max_points`` slips.  :func:`invert_many` fits the BL model of all curves in
+one batched Levenberg-Marquardt (:func:`trispec.pipeline.lsq.batched_least_squares`)
+and the Eyring and Maxwell-Eyring models in one each on ``batch.FullFilmBatch``
+(``ehl_cof`` point for point, the constants of every curve made once, the heating
+fixed point solved only where not yet converged and warm-started from the previous
+step, the Jacobian implicit and in closed form, :func:`batch.levenberg_marquardt`):
+per iteration one fixed-point solve and no further one for the Jacobian.
+Maxwell-Eyring is fitted only for the curves that can identify ``G'``
+(:func:`maxwell_screen`), with the App. H field tabulated (:data:`MAXWELL_METHOD`).
+With a ``mapper`` the curves are cut into parts inverted as parallel tasks (a curve's
+answer does not depend on its batch).  The per-curve path (:func:`invert_curve`:
+scipy per curve and model, forward-difference Jacobians) is the reference the tests
+hold the batches to.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 
-from trispec.model.errors import ConvergenceError, check_option
+from trispec.model import viscoelastic
+from trispec.model.errors import check_option
 from trispec.model.film import (
     ROELANDS_REFERENCE_PRESSURE,
     ROELANDS_VISCOSITY_INFINITY,
@@ -51,6 +58,7 @@ from ..lsq import (
     batched_least_squares,
     least_squares_with_covariance,
 )
+from .batch import FullFilmBatch, levenberg_marquardt
 from .estimates import app_j_shear_modulus, bl_start, eyring_start
 from .prepare import MIN_SLIP_PCT, PreparedCurve, prepare_curve
 from .result import (
@@ -76,6 +84,7 @@ __all__ = [
     "fit_eyring",
     "fit_eyring_batch",
     "fit_maxwell_batch",
+    "contacts_for_loads",
     "invert_curve",
     "maxwell_screen",
     "invert_many",
@@ -531,19 +540,6 @@ def _pad(curves):
     return x, y, w
 
 
-def _contact_batch(contacts):
-    """Stack contacts into one MeasuringContact of ``(K, 1)`` arrays (for ehl_cof)."""
-    f = {
-        fld.name: np.array([[getattr(c, fld.name)] for c in contacts], dtype=float)
-        for fld in dataclasses.fields(MeasuringContact)
-    }
-    return MeasuringContact(**f)
-
-
-def _contact_rows(cb, idx):
-    return MeasuringContact(**{k: v[idx] for k, v in dataclasses.asdict(cb).items()})
-
-
 def _batch_solution(xb, cov, r, conv, i, m, message=_BATCHED):
     return LsqSolution(
         x=xb[i], covariance=cov[i], residual=r[i, :m], converged=bool(conv[i]), message=message
@@ -594,38 +590,39 @@ def fit_eyring_batch(
 
     Notes
     -----
-    One forward evaluation covers all curves (parameters ``(K, 1)`` against the bins
-    ``(K, n)``), so the cost per iteration is that of one long vectorised curve.
+    One forward evaluation covers all curves (``batch.FullFilmBatch``: the model of
+    ``ehl_cof`` point for point), the Jacobian is the implicit one of the heating
+    fixed point (``batch.levenberg_marquardt``), so the cost per iteration is one
+    fixed-point solve and four friction evaluations of one long vectorised curve.
+    """
+    return _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature)[0]
+
+
+def _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature):
+    """:func:`fit_eyring_batch`, with its Jacobian, residuals and model batch.
+
+    Returns ``(results, jac (K, n, 3), residual (K, n), FullFilmBatch)``.
     """
     k = len(curves)
     x, y, w = _pad(curves)
-    v = np.asarray(speed_kmh, float).reshape(k, 1)
-    cb = _contact_batch(contacts)
+    v = np.asarray(speed_kmh, float).reshape(k)
     lower, upper = _bounds(EYRING_NAMES)
     starts, tangents = [], []
-    for c, vi, ci in zip(curves, v[:, 0], contacts, strict=True):
+    for c, vi, ci in zip(curves, v, contacts, strict=True):
         t, tau0, z0 = eyring_start(c, vi, ci, viscosity)
         tangents.append(t)
         starts.append([math.log(max(tau0, 1.1e5)), float(np.clip(z0, 0.1, 1.4)), 1.5])
-
-    def resid(p, idx):
-        f = ehl_cof(
-            x[idx],
-            v[idx],
-            _contact_rows(cb, idx),
-            np.exp(p[:, :1]),
-            viscosity,
-            p[:, 1:2],
-            p[:, 2:3],
-            inlet_temperature,
-        )
-        return w[idx] * (f - y[idx])
-
-    xb, j, r, conv = batched_least_squares(resid, np.array(starts), lower, upper)
+    model = FullFilmBatch(x, y, w, v, contacts, viscosity=viscosity,
+                          inlet_temperature=inlet_temperature, maxwell=False)
+    xb, j, r, conv = levenberg_marquardt(model, np.array(starts), lower, upper)
     cov = batched_covariances(j, r, w > 0)
     out = []
     for i, c in enumerate(curves):
         m = c.slip_pct.size
+        if not np.all(np.isfinite(r[i, :m])):
+            out.append(InversionResult(model="eyring", rheology=None, message="fit failed",
+                                       n_points=int(m)))
+            continue
         out.append(
             _ehl_result(
                 _batch_solution(xb, cov, r, conv, i, m),
@@ -637,7 +634,7 @@ def fit_eyring_batch(
                 tangent=tangents[i],
             )
         )
-    return out
+    return out, j, r, model
 
 
 def _maxwell_starts(curve, speed_kmh, contact, viscosity, eyring):
@@ -699,9 +696,9 @@ def fit_maxwell_batch(
     Eq. 6.2, 6.14, 6.17 (App. H field, tabulated: :data:`MAXWELL_METHOD`) inside the
     heating fixed point (App. D).  The three starts of every curve
     (:func:`_maxwell_starts`) are ``3 K`` problems of one batched Levenberg-Marquardt
-    (:func:`trispec.pipeline.lsq.batched_least_squares`: one vectorised forward
-    evaluation per trial for all of them, forward-difference Jacobian columns
-    likewise): first the warm start from the Eyring fit for every curve, then the two
+    (``batch.levenberg_marquardt`` on ``batch.FullFilmBatch``: one vectorised forward
+    evaluation per trial for all of them, the implicit Jacobian from its state):
+    first the warm start from the Eyring fit for every curve, then the two
     tangent-method starts for the curves whose first fit stalled or ran towards the
     Eyring limit; the best of each curve's starts is kept.
     """
@@ -710,7 +707,6 @@ def fit_maxwell_batch(
         return []
     x, y, w = _pad(curves)
     v = np.asarray(speed_kmh, float).reshape(k, 1)
-    cb = _contact_batch(contacts)
     starts, tangents, g_app = [], [], []
     for i, c in enumerate(curves):
         st, t, g = _maxwell_starts(
@@ -719,33 +715,11 @@ def fit_maxwell_batch(
         starts += st
         tangents.append(t)
         g_app.append(g)
-    rows = np.repeat(np.arange(k), 3)
     names = list(MAXWELL_NAMES)
     lower, upper = _bounds(names)
-
-    def forward(p, ci):
-        return ehl_cof(
-            x[ci], v[ci], _contact_rows(cb, ci), np.exp(p[:, :1]), viscosity,
-            p[:, 1:2], p[:, 2:3], inlet_temperature, np.exp(p[:, 3:4]),
-            maxwell_method=MAXWELL_METHOD,
-        )
-
-    def resid(p, idx):
-        ci = rows[idx]
-        with np.errstate(over="ignore", invalid="ignore"):
-            try:
-                f = forward(p, ci)
-            except (ValueError, ArithmeticError, ConvergenceError):
-                # the model refused a trial point of some problem: find which, one
-                # problem at a time (rare), and give those NaN (a refused step)
-                f = np.full((idx.size, x.shape[1]), np.nan)
-                for i in range(idx.size):
-                    try:
-                        f[i] = forward(p[i : i + 1], ci[i : i + 1])[0]
-                    except (ValueError, ArithmeticError, ConvergenceError):
-                        pass
-        return w[ci] * (f - y[ci])
-
+    model = FullFilmBatch(x, y, w, v[:, 0], contacts, viscosity=viscosity,
+                          inlet_temperature=inlet_temperature, maxwell=True,
+                          maxwell_method=MAXWELL_METHOD)
     x0 = np.array(starts)
     # pass 1: the warm start from the Eyring fit of every curve; pass 2: the two
     # tangent-method starts only where pass 1 ran towards the Eyring limit or stalled
@@ -759,18 +733,18 @@ def fit_maxwell_batch(
     def at_eyring_limit(p):  # beyond it the curve no longer depends on G': stop there
         return p[:, 3] > limit
 
-    xb[first], j[first], r[first], conv[first] = batched_least_squares(
-        lambda p, idx: resid(p, first[idx]), x0[first], lower, upper,
-        stop_when=at_eyring_limit, **MAXWELL_LM
+    xb[first], j[first], r[first], conv[first] = levenberg_marquardt(
+        model, x0[first], lower, upper, stop_when=at_eyring_limit, rows=first // 3,
+        **MAXWELL_LM
     )
     again = np.nonzero(~conv[first] | (xb[first, 3] > limit))[0]
     tried = np.zeros(3 * k, bool)
     tried[first] = True
     if again.size:
         more = (3 * again[:, None] + np.array([1, 2])).ravel()
-        xb[more], j[more], r[more], conv[more] = batched_least_squares(
-            lambda p, idx: resid(p, more[idx]), x0[more], lower, upper,
-            stop_when=at_eyring_limit, **MAXWELL_LM
+        xb[more], j[more], r[more], conv[more] = levenberg_marquardt(
+            model, x0[more], lower, upper, stop_when=at_eyring_limit, rows=more // 3,
+            **MAXWELL_LM
         )
         tried[more] = True
     ok = tried & np.isfinite(r).all(axis=1)
@@ -837,8 +811,8 @@ def maxwell_screen(curves, speed_kmh, contacts, eyring, *, viscosity=DEFAULT_VIS
     RSS / (n - 3)`` times the AR(1) variance factor of the residuals
     (``lsq.ar1_inflation``) is ~N(0, 1) where the layer is Eyring.  Maxwell-Eyring is
     tried where ``t > `` :data:`SCREEN_Z`, where the Eyring fit failed and where it has
-    a parameter at a bound.  Cost: four Eyring and one Maxwell-Eyring evaluation of
-    all curves.
+    a parameter at a bound.  Cost: one Eyring evaluation of all curves with its
+    implicit Jacobian (``batch.FullFilmBatch``) and one Maxwell-Eyring evaluation.
     """
     k = len(curves)
     out = [None] * k
@@ -855,37 +829,36 @@ def maxwell_screen(curves, speed_kmh, contacts, eyring, *, viscosity=DEFAULT_VIS
         return out
     sub = [curves[i] for i in good]
     x, y, w = _pad(sub)
-    v = np.asarray(speed_kmh, float).reshape(-1)[good][:, None]
-    cb = _contact_batch([contacts[i] for i in good])
+    v = np.asarray(speed_kmh, float).reshape(-1)[good]
+    sub_contacts = [contacts[i] for i in good]
     p = np.array([[math.log(eyring[i].rheology.eyring_stress),
                    eyring[i].rheology.pressure_viscosity_index,
                    eyring[i].rheology.temperature_viscosity_index] for i in good])
-
-    def f_of(q, g=np.inf, method="analytic"):
-        return ehl_cof(x, v, cb, np.exp(q[:, :1]), viscosity, q[:, 1:2], q[:, 2:3],
-                       inlet_temperature, g, maxwell_method=method)
-
-    with np.errstate(over="ignore", invalid="ignore"):
-        try:
-            f0 = f_of(p)
-            jac = np.empty(x.shape + (3,))
-            for c in range(3):
-                h = 1e-6 * np.maximum(np.abs(p[:, c]), 1.0)
-                q = p.copy()
-                q[:, c] += h
-                jac[..., c] = w * (f_of(q) - f0) / h[:, None]
-            d = w * (f_of(p, SCREEN_PROBE_SHEAR_MODULUS) - f0)
-        except (ValueError, ArithmeticError, ConvergenceError) as exc:
-            for i in good:
-                out[i] = (True, f"score test not computable ({exc})")
-            return out
-    r = w * (y - f0)
+    rows = np.arange(len(good))
+    kw = dict(viscosity=viscosity, inlet_temperature=inlet_temperature)
+    eyring_model = FullFilmBatch(x, y, w, v, sub_contacts, maxwell=False, **kw)
+    probe = FullFilmBatch(x, y, w, v, sub_contacts, maxwell=True, maxwell_method="analytic",
+                          **kw)
+    res0, state = eyring_model.evaluate(p, rows)
+    jac = eyring_model.jacobian(p, rows, state, _bounds(EYRING_NAMES)[1])
+    # the probe's contact temperature lies next to the Eyring one: warm start there
+    res_g, _ = probe.evaluate(
+        np.column_stack([p, np.full(len(good), math.log(SCREEN_PROBE_SHEAR_MODULUS))]), rows,
+        start=state,
+    )
+    d = res_g - res0  # w (f(G' probe) - f(G' = inf))
+    r = -res0  # w (y - f0)
+    failed = ~(np.isfinite(d).all(axis=1) & np.isfinite(jac).all(axis=(1, 2)))
+    d[failed], r[failed], jac[failed] = 0.0, 0.0, 0.0
     a = np.einsum("knp,knq->kpq", jac, jac)
     b = np.einsum("knp,kn->kp", jac, d)
     coef = np.einsum("kpq,kq->kp", np.linalg.pinv(a), b)
     d_perp = d - np.einsum("knp,kp->kn", jac, coef)
     n = np.sum(w > 0, axis=1)
     for j, i in enumerate(good):
+        if failed[j]:
+            out[i] = (True, "score test not computable (the model refused the probe)")
+            continue
         m = curves[i].slip_pct.size
         rr = r[j, :m]
         s2 = float(rr @ rr) / max(m - 3, 1) * ar1_inflation(rr / w[j, :m])
@@ -929,10 +902,11 @@ def invert_many(
         As :func:`invert_curve`.
     mapper : callable, optional
         ``mapper(func, tasks) -> results in order``, like the builtin ``map``
-        (default) or ``concurrent.futures.Executor.map``: runs the per-curve step
-        (the model choice and the Maxwell-Eyring fits, about a second a curve) on
-        other processes or machines.  ``func`` is a module-level function and the
-        tasks pickle.
+        (default) or ``concurrent.futures.Executor.map``: the curves are cut into
+        parts (:data:`BULK_PART_CURVES`), each inverted whole (all fits and the
+        model choice) as one task on other processes or machines; the answers are
+        those of one batch.  ``func`` is a module-level function and the tasks
+        pickle.
 
     Returns
     -------
@@ -946,19 +920,29 @@ def invert_many(
     heating fixed point) run batched too (:func:`fit_maxwell_batch`, warm-started from
     the Eyring fits) and, under ``auto``, only for the curves that can identify ``G'``
     (:func:`maxwell_screen`: the score test at the Eyring limit, or an Eyring fit at a
-    bound).  The contact is made
-    once per load (to 0.1 N).  What is left per curve (``mapper``) is the model
-    choice.
+    bound).  The contact is made once per load (to 0.1 N,
+    :func:`contacts_for_loads`).
+    """
+    return _invert_many(
+        curves, speed_kmh=speed_kmh, normal_load=normal_load, model=model,
+        calibration=calibration, viscosity=viscosity, inlet_temperature=inlet_temperature,
+        side=side, min_slip_pct=min_slip_pct, max_points=max_points, mapper=mapper,
+    )[0]
+
+
+def _invert_many(curves, *, speed_kmh, normal_load, model, calibration, viscosity,
+                 inlet_temperature, side, min_slip_pct, max_points, mapper):
+    """:func:`invert_many`, and the detail of every inverted curve.
+
+    Returns ``(results, {i: (prepared curve, contact, BL fit, Eyring fit)})``.
     """
     _check_model(model)
     curves = list(curves)
     n = len(curves)
     v = np.broadcast_to(np.asarray(speed_kmh, float), (n,))
     fn = np.broadcast_to(np.asarray(normal_load, float), (n,))
-    base = measuring_contact(calibration, TRISPEC_WHEEL.normal_load)
-    cache = {}
     out: list = [None] * n
-    prepared, keep, contacts = [], [], []
+    prepared, keep = [], []
     for i, ((sp, f), vi, fi) in enumerate(zip(curves, v, fn, strict=True)):
         if not (np.isfinite(vi) and vi > 0 and np.isfinite(fi) and fi > 0):
             out[i] = InversionResult(
@@ -977,33 +961,118 @@ def invert_many(
                 model="none", rheology=None, message=str(exc), reason="not invertible"
             )
             continue
-        key = round(float(fi), 1)
-        if key not in cache:
-            cache[key] = base.with_load(key)
         keep.append(i)
-        contacts.append(cache[key])
     if not keep:
-        return out
-    vk = v[keep]
+        return out, {}
+    contacts = contacts_for_loads(calibration, fn[keep])
     kw = dict(viscosity=viscosity, inlet_temperature=inlet_temperature)
-    bl = fit_bl_batch(prepared) if model in ("auto", "bl") else None
+    results, bl, ey = _invert_prepared(model, prepared, v[keep], contacts, kw, mapper)
+    detail = {}
+    for j, (i, r) in enumerate(zip(keep, results, strict=True)):
+        out[i] = r
+        detail[i] = (prepared[j], contacts[j], bl[j], ey[j])
+    return out, detail
+
+
+def contacts_for_loads(calibration, loads) -> list:
+    """The measuring contact of every load, made once per load to 0.1 N.
+
+    Parameters
+    ----------
+    calibration : Calibration or MeasuringWheel, optional
+        As :func:`~trispec.model.layer.measuring_contact`.
+    loads : array_like
+        ``F_N`` per curve [N], > 0.
+
+    Returns
+    -------
+    list of MeasuringContact
+        ``measuring_contact(calibration).with_load(round(F_N, 1))`` per load (the Hertz
+        solve vectorised over the distinct loads, ``MeasuringContact.with_loads``).
+    """
+    keys = [round(float(f), 1) for f in np.asarray(loads, float).reshape(-1)]
+    if not keys:
+        return []
+    base = measuring_contact(calibration, TRISPEC_WHEEL.normal_load)
+    distinct = sorted(set(keys))
+    made = dict(zip(distinct, base.with_loads(distinct), strict=True))
+    return [made[key] for key in keys]
+
+
+BULK_PART_CURVES = 64
+"""Curves per part when :func:`invert_many` is given a ``mapper``: ``max(2, K // 64)``
+parts, each one batched task (curves dealt round-robin, so that every part has its
+share of Maxwell-Eyring curves); a part keeps enough curves for the vectorised
+evaluations to outweigh their per-call cost."""
+
+
+def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None):
+    """:func:`invert_many` on prepared curves: results, and the BL and Eyring fits.
+
+    Returns
+    -------
+    results, bl, eyring : list
+        Per curve: the chosen fit, and the BL and Eyring fits (``None`` where not
+        fitted), e.g. for the starting values of :func:`fit_class`.
+
+    Notes
+    -----
+    Without ``mapper`` one batch (:func:`_invert_part`); with one, the curves are dealt
+    into parts (:data:`BULK_PART_CURVES`) mapped as tasks.  The batched fits treat every
+    curve as its own problem (its own damping, steps and stopping; the forward model
+    acts point by point), so a curve's answer does not depend on the other curves of
+    its batch: the parts give what one batch gives.
+    """
+    k = len(prepared)
+    v = np.asarray(speed_kmh, float).reshape(k)
+    if mapper is None or k < 2:
+        return _invert_part((model, prepared, v, contacts, kw))
+    m = min(k, max(2, k // BULK_PART_CURVES))
+    parts = [np.arange(i, k, m) for i in range(m)]
+    # the tabulated App. H field, built once here and shipped with the tasks
+    table = viscoelastic._eyring_table() if model in ("auto", "maxwell") else None
+    tasks = [
+        (model, [prepared[j] for j in ix], v[ix], [contacts[j] for j in ix], kw, table)
+        for ix in parts
+    ]
+    done = list(mapper(_invert_part, tasks))
+    out = ([None] * k, [None] * k, [None] * k)
+    for ix, res in zip(parts, done, strict=True):
+        for lst, got in zip(out, res, strict=True):
+            for j, r in zip(ix, got, strict=True):
+                lst[j] = r
+    return out
+
+
+def _invert_part(task):
+    """One batch of :func:`invert_many` (a module-level function, mapped over processes
+    or a dask cluster): BL, Eyring, the screen, Maxwell-Eyring, the model choice.
+
+    ``task = (model, prepared curves, speeds, contacts, kw[, App. H table])``; returns
+    ``(results, bl fits, eyring fits)``, one per curve.
+    """
+    model, prepared, vk, contacts, kw, *table = task
+    if table:
+        viscoelastic._install_eyring_table(table[0])
+    n = len(prepared)
+    vk = np.asarray(vk, float)
+    bl = fit_bl_batch(prepared) if model in ("auto", "bl") else [None] * n
     ey = (
-        fit_eyring_batch(prepared, vk, contacts, **kw)
+        _eyring_batch(prepared, vk, contacts, kw["viscosity"], kw["inlet_temperature"])[0]
         if model in ("auto", "eyring", "maxwell")
-        else None
+        else [None] * n
     )
-    # Maxwell-Eyring: asked for, or (auto) where Eyring cannot describe the curve;
+    # Maxwell-Eyring: asked for, or (auto) where the curve can identify G';
     # one batch, warm-started from the Eyring fits
+    screens = [None] * n
     if model == "maxwell":
-        try_mx = list(range(len(keep)))
+        try_mx = list(range(n))
     elif model == "auto":
         screens = maxwell_screen(prepared, vk, contacts, ey, **kw)
-        try_mx = [j for j in range(len(keep)) if screens[j][0]]
+        try_mx = [j for j in range(n) if screens[j][0]]
     else:
         try_mx = []
-    if model != "auto":
-        screens = [None] * len(keep)
-    mx = [None] * len(keep)
+    mx = [None] * n
     if try_mx:
         fitted = fit_maxwell_batch(
             [prepared[j] for j in try_mx],
@@ -1015,30 +1084,17 @@ def invert_many(
         for j, r in zip(try_mx, fitted, strict=True):
             shear_modulus_profile(r, ey[j])
             mx[j] = r
-    tasks = [
-        (
-            model,
-            prepared[j],
-            float(vk[j]),
-            contacts[j],
-            bl[j] if bl is not None else None,
-            ey[j] if ey is not None else None,
-            kw,
-            mx[j],
-            screens[j],
-        )
-        for j in range(len(keep))
+    results = [
+        _finish_one((model, prepared[j], float(vk[j]), contacts[j], bl[j], ey[j], kw, mx[j],
+                     screens[j]))
+        for j in range(n)
     ]
-    results = list(map(_finish_one, tasks) if mapper is None else mapper(_finish_one, tasks))
-    for i, r in zip(keep, results, strict=True):
-        out[i] = r
-    return out
+    return results, bl, ey
 
 
 def _finish_one(task) -> InversionResult:
-    """The per-curve end of :func:`invert_many` (a module-level function, to be mapped
-    over processes or a dask cluster): the model choice, with the Maxwell-Eyring fit
-    where asked for or where ``auto`` finds Eyring wanting.
+    """The per-curve end of :func:`invert_many`: the model choice, with the
+    Maxwell-Eyring fit where asked for or where ``auto`` finds Eyring wanting.
     """
     model, c, vi, ci, bl, ey, kw, *rest = task
     done = rest[0] if rest else None
@@ -1062,6 +1118,25 @@ def _finish_one(task) -> InversionResult:
     return r
 
 
+class _JointModel:
+    """One problem whose parameters are shared by all rows of a ``FullFilmBatch``.
+
+    The joint fit of a class: residual ``(1, K n)``, Jacobian ``(1, K n, p)``.
+    """
+
+    def __init__(self, batch):
+        self.batch = batch
+        self.rows = np.arange(batch.k)
+
+    def evaluate(self, x, idx, start=None):
+        r, state = self.batch.evaluate(np.repeat(x, self.batch.k, axis=0), self.rows, start)
+        return r.reshape(1, -1), state
+
+    def jacobian(self, x, idx, state, upper):
+        j = self.batch.jacobian(np.repeat(x, self.batch.k, axis=0), self.rows, state, upper)
+        return j.reshape(1, -1, j.shape[-1])
+
+
 def fit_class(
     curves,
     speed_kmh,
@@ -1069,6 +1144,7 @@ def fit_class(
     *,
     viscosity=DEFAULT_VISCOSITY,
     inlet_temperature=DEFAULT_INLET_TEMPERATURE,
+    fits=None,
 ) -> InversionResult:
     """One rheology for a set of curves of the same layer (a friction class) jointly.
 
@@ -1081,6 +1157,10 @@ def fit_class(
         Per curve.
     viscosity, inlet_temperature : float
         As :func:`fit_eyring`.
+    fits : tuple of (list, list), optional
+        The per-curve BL and Eyring fits of ``curves`` (as :func:`fit_bl_batch` and
+        :func:`fit_eyring_batch` give them, e.g. from :func:`invert_many`): their
+        medians are the starting values; default: fitted here.
 
     Returns
     -------
@@ -1092,9 +1172,9 @@ def fit_class(
     -----
     The per-curve fits (:func:`fit_bl_batch`, :func:`fit_eyring_batch`) give the
     starting values (their medians); the joint fit then shares ``f_C, S_ep`` or
-    ``tau_0, z, S_0`` over all curves, each at its own speed and load.  On field
-    curves a single curve pins ``tau_0`` to some 15-30 %; the joint fit of a class
-    averages that down.
+    ``tau_0, z, S_0`` over all curves, each at its own speed and load (the Eyring one
+    with the implicit Jacobian of ``batch.FullFilmBatch``).  On field curves a single
+    curve pins ``tau_0`` to some 15-30 %; the joint fit of a class averages that down.
     """
     k = len(curves)
     if k == 0:
@@ -1102,13 +1182,10 @@ def fit_class(
     x, y, w = _pad(curves)
     keep = w.ravel() > 0
     v = np.asarray(speed_kmh, float).reshape(k, 1)
-    cb = _contact_batch(contacts)
     mask = np.ones((1, int(w.size)), bool)
     message = f"joint fit of {k} curves"
 
-    def finish(names, resid, x0):
-        lower, upper = _bounds(names)
-        xb, j, r, conv = batched_least_squares(resid, x0[None, :], lower, upper)
+    def solution(xb, j, r, conv):
         cov = batched_covariances(j[:, keep], r[:, keep], mask[:, keep])
         return LsqSolution(
             x=xb[0],
@@ -1118,18 +1195,25 @@ def fit_class(
             message=message,
         )
 
+    bl_each, ey_each = fits if fits is not None else (None, None)
+    if bl_each is None or any(r is None or r.rheology is None for r in bl_each):
+        bl_each = fit_bl_batch(curves)
     bl0 = np.median(
-        [[r.values["f_c"], math.log(r.values["s_ep_pct"] / 100.0)] for r in fit_bl_batch(curves)],
+        [[r.values["f_c"], math.log(r.values["s_ep_pct"] / 100.0)] for r in bl_each],
         axis=0,
     )
 
     def resid_bl(p, idx):
         return (w * (bl_cof(x, p[0, 0], math.exp(p[0, 1])) - y)).reshape(1, -1)
 
-    bl = _bl_result(finish(list(BL_NAMES), resid_bl, bl0), w.ravel()[keep])
-    ey_each = fit_eyring_batch(
-        curves, v[:, 0], contacts, viscosity=viscosity, inlet_temperature=inlet_temperature
+    lower, upper = _bounds(BL_NAMES)
+    bl = _bl_result(
+        solution(*batched_least_squares(resid_bl, bl0[None, :], lower, upper)), w.ravel()[keep]
     )
+    if ey_each is None or any(r is None or r.rheology is None for r in ey_each):
+        ey_each = fit_eyring_batch(
+            curves, v[:, 0], contacts, viscosity=viscosity, inlet_temperature=inlet_temperature
+        )
     ey0 = np.median(
         [
             [
@@ -1141,14 +1225,15 @@ def fit_class(
         ],
         axis=0,
     )
-
-    def resid_ey(p, idx):
-        f = ehl_cof(x, v, cb, math.exp(p[0, 0]), viscosity, p[0, 1], p[0, 2], inlet_temperature)
-        return (w * (f - y)).reshape(1, -1)
-
     names = list(EYRING_NAMES)
+    lower, upper = _bounds(names)
+    joint = _JointModel(FullFilmBatch(x, y, w, v[:, 0], contacts, viscosity=viscosity,
+                                      inlet_temperature=inlet_temperature, maxwell=False))
+    xb, j, r, conv = levenberg_marquardt(joint, ey0[None, :], lower, upper)
+    if not np.all(np.isfinite(r)):
+        raise RheologyError(f"{message}: the Eyring model refused the start {ey0.tolist()}")
     ey = _ehl_result(
-        finish(names, resid_ey, ey0),
+        solution(xb, j, r, conv),
         w.ravel()[keep],
         names,
         contact=contacts[0],

@@ -22,12 +22,12 @@ import numpy as np
 from trispec.atomic import atomic_open
 from trispec.ingest.curves import CurveFileError, read_curve_tsv  # noqa: F401 (re-export)
 from trispec.model.empirical import lognormal_traction
-from trispec.model.layer import RheologyError, measuring_contact
+from trispec.model.layer import DEFAULT_INLET_TEMPERATURE, DEFAULT_VISCOSITY, RheologyError
 from trispec.model.parameters import TRISPEC_WHEEL
 
 from ..stats import valid_mask
-from .invert import fit_class, invert_many
-from .prepare import MIN_SLIP_PCT, prepare_curve
+from .invert import _invert_many, fit_class
+from .prepare import MIN_SLIP_PCT
 from .result import InversionResult
 
 if TYPE_CHECKING:  # pandas is imported when a table is built (keeps CLI start-up fast)
@@ -232,35 +232,41 @@ def rheology_table(
         job(sp, f, speed[i], load[i], **ident)
     if progress is not None:
         progress(0, len(jobs))
-    results = (
-        invert_many(
+    results, detail = (
+        _invert_many(
             [(sp, f) for _, sp, f in jobs],
             speed_kmh=[j[0]["speed_kmh"] for j in jobs],
             normal_load=[j[0]["normal_load_n"] for j in jobs],
             model=model,
             calibration=calibration,
+            viscosity=DEFAULT_VISCOSITY,
+            inlet_temperature=DEFAULT_INLET_TEMPERATURE,
+            side="traction",
             min_slip_pct=min_slip_pct,
+            max_points=60,
             mapper=mapper,
         )
         if jobs
-        else []
+        else ([], {})
     )
     if progress is not None:
         progress(len(jobs), len(jobs))
-    base = measuring_contact(calibration, TRISPEC_WHEEL.normal_load)
     rows = [result_row(r, **j[0]) for j, r in zip(jobs, results, strict=True)] + rows
-    # the low class as one layer: a joint fit of its invertible curves
+    # the low class as one layer: a joint fit of its invertible curves, started from
+    # their own BL and Eyring fits (those of the inversion above)
     members = [
-        (j, r)
-        for j, r in zip(jobs, results, strict=True)
+        i
+        for i, (j, r) in enumerate(zip(jobs, results, strict=True))
         if j[0]["kind"] == "curve" and r.model != "none"
     ]
     if members:
-        prepared = [prepare_curve(sp, f, min_slip_pct=min_slip_pct) for (_, sp, f), _ in members]
-        sp_ = [j[0]["speed_kmh"] for j, _ in members]
-        fn_ = [j[0]["normal_load_n"] for j, _ in members]
+        prepared = [detail[i][0] for i in members]
+        contacts = [detail[i][1] for i in members]
+        fits = ([detail[i][2] for i in members], [detail[i][3] for i in members])
+        sp_ = [jobs[i][0]["speed_kmh"] for i in members]
+        fn_ = [jobs[i][0]["normal_load_n"] for i in members]
         try:
-            res = fit_class(prepared, sp_, [base.with_load(round(f, 1)) for f in fn_])
+            res = fit_class(prepared, sp_, contacts, fits=fits)
         except (RheologyError, ValueError, ArithmeticError) as exc:
             res = _not_invertible(str(exc))
         rows.insert(
