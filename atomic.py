@@ -6,15 +6,49 @@ rename is atomic for a killed process; after an operating-system crash the manif
 of the batch runner, not the data files, decides what is redone.)  Temporary files are named
 ``.<name>.<random>.tmp`` in the target folder (same file system, so ``os.replace`` is
 atomic) and are removed on error.
+
+The temporary file is created with ``os.open(O_CREAT | O_EXCL, 0o666)``: a new,
+ordinary file (mode 0666 less the user's umask, applied by the kernel) under a name
+no other process holds, as :func:`tempfile.mkstemp` would give but without its 0600
+mode and the ``chmod`` (and two ``umask`` calls) that corrected it.  Whole-content
+writes (:func:`atomic_write_bytes`, :func:`atomic_write_text`,
+:func:`atomic_write_many`) go straight through ``os.write``: per file one ``open``,
+``write``, ``close`` and ``rename``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import random
 from pathlib import Path
-from typing import IO, Iterator
+from typing import IO, Iterable, Iterator
+
+_FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0) \
+    | getattr(os, "O_BINARY", 0)
+_CHARS = "abcdefghijklmnopqrstuvwxyz0123456789_"
+_rng: tuple[int, random.Random] | None = None
+
+
+def _random_part() -> str:
+    """8 random characters (as :mod:`tempfile`'s names; a fresh generator after fork)."""
+    global _rng
+    pid = os.getpid()
+    if _rng is None or _rng[0] != pid:
+        _rng = (pid, random.Random())
+    return "".join(_rng[1].choices(_CHARS, k=8))
+
+
+def _create_temporary(path: str) -> tuple[int, str]:
+    """(descriptor, name) of a new ``.<name>.<random>.tmp`` beside ``path``."""
+    folder, name = os.path.split(path)
+    for _ in range(10_000):
+        tmp = os.path.join(folder, f".{name}.{_random_part()}.tmp")
+        try:
+            return os.open(tmp, _FLAGS, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name beside {path}")
 
 
 @contextlib.contextmanager
@@ -25,13 +59,9 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = _create_temporary(os.fspath(path))
     os.close(fd)
     tmp_path = Path(tmp)
-    # mkstemp creates 0600; outputs are ordinary files: 0666 less the user's umask
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)
     try:
         yield tmp_path
         os.replace(tmp_path, path)
@@ -53,13 +83,47 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", **kwargs) -> Iterator[
         yield fh
 
 
+def _write_file(path: str, data: bytes) -> None:
+    """Write ``data`` to a new temporary beside ``path`` (folder exists), rename it."""
+    fd, tmp = _create_temporary(path)
+    try:
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically."""
-    with atomic_open(path, "w") as fh:
-        fh.write(text)
+    atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
-    with atomic_open(path, "wb") as fh:
-        fh.write(data)
+    path = os.fspath(path)
+    folder = os.path.dirname(path)
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+    _write_file(path, data)
+
+
+def atomic_write_many(items: Iterable[tuple[str | os.PathLike, bytes]]) -> None:
+    """Write each ``(path, data)`` atomically (:func:`atomic_write_bytes`), each folder
+    made once.  A kill between two files leaves the earlier ones complete, the later ones
+    absent (or old), none half-written.
+    """
+    made = set()
+    for path, data in items:
+        path = os.fspath(path)
+        folder = os.path.dirname(path)
+        if folder and folder not in made:
+            os.makedirs(folder, exist_ok=True)
+            made.add(folder)
+        _write_file(path, data)

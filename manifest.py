@@ -52,14 +52,23 @@ _RACY_NS = 2_000_000_000
 
 
 def file_sha256(path: Path) -> str:
-    """Content hash of a file."""
+    """Content hash of a file.
+
+    Read in blocks of up to :data:`_HASH_BLOCK` into one reused buffer (as
+    :func:`hashlib.file_digest`, no new bytes object per block); both the read and the
+    hashing of a block run without the GIL, so a thread hashing the inputs of the next
+    run (``trispec.process``) hardly slows the one processing this run.
+    """
     h = hashlib.sha256()
-    with open(path, "rb") as fh:
+    with open(path, "rb", buffering=0) as fh:
+        size = os.fstat(fh.fileno()).st_size
+        buf = bytearray(max(1, min(size + 1, _HASH_BLOCK)))
+        view = memoryview(buf)
         while True:
-            block = fh.read(_HASH_BLOCK)
-            if not block:
+            n = fh.readinto(buf)
+            if not n:
                 break
-            h.update(block)
+            h.update(view[:n])
     return h.hexdigest()
 
 

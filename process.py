@@ -134,31 +134,40 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
 
         run_outputs = {"skip": sorted(skip & {"pictures", "clips", "mcap"}),
                        "clip_mode": clip_mode, "clip_cameras": list(clip_cameras)}
-        todo, keys = [], {}
+        keys = _RunKeys(campaign.calibration, cfg, run_outputs)
+        todo = []
         for spec in campaign.runs:
             if spec.run_id not in selected:
                 continue
-            known = (manifest.entry(spec.run_id) or {}).get("inputs")
-            key, hashes = manifest_mod.run_key(spec, campaign.calibration, cfg, known, run_outputs)
-            keys[spec.run_id] = (key, hashes)
-            if force or not manifest.is_current(spec.run_id, key, out_dir, spec.night, spec.run):
+            entry = manifest.entry(spec.run_id) or {}
+            known = entry.get("inputs")
+            if force or not entry.get("key"):
+                # redone whatever its key (the key only goes into its manifest entry)
+                keys.later(spec, known)
+                todo.append(spec)
+                continue
+            key, _ = keys.now(spec, known)
+            if not manifest.is_current(spec.run_id, key, out_dir, spec.night, spec.run):
                 todo.append(spec)
 
         painter = CurvePainter() if "pictures" not in skip and todo else None
         started = manifest_mod._now()
-        tasks = [(spec, campaign.calibration, cfg) for spec in todo]
+        tasks = _HashedFirst([(spec, campaign.calibration, cfg) for spec in todo], keys)
         processed = []
-        for res in execute(tasks, workers, scheduler):
-            manifest_mod.remove_run_outputs(out_dir, res.night, res.run, campaign.root)
-            write_run_outputs(out_dir, res, skip, stage_progress, campaign=campaign,
-                              painter=painter, clip_mode=clip_mode,
-                              clip_cameras=tuple(clip_cameras))
-            manifest_mod.write_record(out_dir, res)
-            key, hashes = keys[res.run_id]
-            manifest.record_run(res.run_id, key, hashes, res.status, started)
-            processed.append(res.run_id)
-            if progress:
-                progress(res)
+        try:
+            for res in execute(tasks, workers, scheduler):
+                manifest_mod.remove_run_outputs(out_dir, res.night, res.run, campaign.root)
+                write_run_outputs(out_dir, res, skip, stage_progress, campaign=campaign,
+                                  painter=painter, clip_mode=clip_mode,
+                                  clip_cameras=tuple(clip_cameras))
+                manifest_mod.write_record(out_dir, res)
+                key, hashes = keys.get(res.run_id)
+                manifest.record_run(res.run_id, key, hashes, res.status, started)
+                processed.append(res.run_id)
+                if progress:
+                    progress(res)
+        finally:
+            keys.close()
 
         # the campaign stage always works from the stored records of every run, fresh or
         # not: the same outputs whichever runs were redone, killed or skipped
@@ -203,6 +212,65 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
         manifest.finish_invocation({"processed": processed,
                                     "failed": [r.run_id for r in result.failed]})
         return result
+
+
+class _RunKeys:
+    """The manifest keys (:func:`trispec.manifest.run_key`) of the runs of an invocation.
+
+    :meth:`now` hashes a run's inputs at once (its key decides whether it is redone);
+    :meth:`later` is for a run redone whatever its key, which is needed only for its
+    manifest entry: its inputs are hashed on one thread while the runs before it are
+    processed (the hashing runs without the GIL; with a worker pool or a cluster the
+    first run starts as soon as its own inputs are hashed, not after all of them).
+    :class:`_HashedFirst` hands a run to the executor only once its inputs are hashed,
+    so the hash is always of the content before the run reads it (a file changed in
+    between changes its ``ctime`` and the run is redone next time, as without the
+    thread).
+    """
+
+    def __init__(self, calibration, cfg, outputs):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self._args = (calibration, cfg)
+        self._outputs = outputs
+        self._done, self._futures = {}, {}
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="trispec-hash")
+
+    def _key(self, spec, known):
+        return manifest_mod.run_key(spec, *self._args, known, self._outputs)
+
+    def now(self, spec, known):
+        self._done[spec.run_id] = self._key(spec, known)
+        return self._done[spec.run_id]
+
+    def later(self, spec, known):
+        self._futures[spec.run_id] = self._pool.submit(self._key, spec, known)
+
+    def get(self, run_id):
+        """(key, hashes) of a run, waiting for its hashing."""
+        if run_id not in self._done:
+            self._done[run_id] = self._futures.pop(run_id).result()
+        return self._done[run_id]
+
+    def close(self):
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _HashedFirst:
+    """The executor's task list; iterating it waits for each run's input hashes
+    (:class:`_RunKeys`) before handing the run out.
+    """
+
+    def __init__(self, tasks, keys: _RunKeys):
+        self._tasks, self._keys = tasks, keys
+
+    def __len__(self):
+        return len(self._tasks)
+
+    def __iter__(self):
+        for t in self._tasks:
+            self._keys.get(t[0].run_id)
+            yield t
 
 
 def _curve_loader(out_dir: Path):

@@ -160,21 +160,48 @@ def _fixed_point(t, N, isq, a2, tables=None):
 
     ``tables``: :func:`_fixed_point_tables` of ``(isq, a2)``, made once per density
     (the root search calls this some 20 times): the same products, so the same bits.
+    Each ``exp(-isq pi^2 time)`` is :func:`_exp_scaled`: only its entries that do not
+    underflow are computed, the same bits.
     """
     ell = 7
-    neg, w = tables if tables is not None else _fixed_point_tables(isq, a2)
-    f = 2.0 * math.pi ** (2 * ell) * np.sum(w[ell] * np.exp(neg * t))
+    neg, w, pos = tables if tables is not None else _fixed_point_tables(isq, a2)
+    f = 2.0 * math.pi ** (2 * ell) * np.sum(w[ell] * _exp_scaled(neg, pos, t))
     for s in range(ell - 1, 1, -1):
         k0 = math.prod(range(1, 2 * s, 2)) / math.sqrt(2 * math.pi)
         const = (1 + 0.5 ** (s + 0.5)) / 3.0
         time = (2 * const * k0 / N / f) ** (2.0 / (3 + 2 * s))
-        f = 2.0 * math.pi ** (2 * s) * np.sum(w[s] * np.exp(neg * time))
+        f = 2.0 * math.pi ** (2 * s) * np.sum(w[s] * _exp_scaled(neg, pos, time))
     return t - (2 * N * math.sqrt(math.pi) * f) ** (-2.0 / 5)
 
 
+#: an exponent below -745.14 underflows ``exp`` to +0.0; this one leaves a margin
+_UNDERFLOW = 760.0
+
+
+def _exp_scaled(neg, pos, time):
+    """``np.exp(neg * time)`` for ``neg = -pos`` with ``pos`` ascending and >= 0.
+
+    Why exact: for a positive finite ``time`` the entries with ``pos * time >
+    _UNDERFLOW`` have ``neg * time < -760`` (rounding moves the product by a relative
+    1e-16), whose ``exp`` is +0.0; they are a tail (``pos`` ascending), found by one
+    ``searchsorted``, and left 0 while ``exp`` runs on the head only: elementwise the
+    same function on the same products.  Any other ``time`` takes the plain formula.
+    """
+    if isinstance(time, float) and 0.0 < time < math.inf:
+        k = int(np.searchsorted(pos, _UNDERFLOW / time, side="right"))
+        if k < len(neg):
+            out = np.zeros(len(neg))
+            np.exp(neg[:k] * time, out=out[:k])
+            return out
+    return np.exp(neg * time)
+
+
 def _fixed_point_tables(isq, a2):
-    """``(-isq pi^2, {s: isq^s a2})`` of :func:`_fixed_point`, evaluated as it writes them."""
-    return -isq * math.pi ** 2, {s: isq ** s * a2 for s in range(2, 8)}
+    """``(-isq pi^2, {s: isq^s a2}, isq pi^2)`` of :func:`_fixed_point`, evaluated as it
+    writes them (``isq`` ascending, as :func:`kde1d` makes it).
+    """
+    neg = -isq * math.pi ** 2
+    return neg, {s: isq ** s * a2 for s in range(2, 8)}, -neg
 
 
 def _bracketed_root(func, lo=0.0, hi=0.1):

@@ -24,6 +24,7 @@ clips``, a run without video): a link made from them never dangles.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -73,6 +74,7 @@ def with_output_paths(df: pd.DataFrame, out_dir) -> pd.DataFrame:
             out[col] = pd.Series(dtype=object)
         return out
     out["run_path"] = out["night"].astype(str) + "/" + out["run"].astype(str)
+    is_file = _FileLookup(out_dir)
     for col, pattern in PATH_COLUMNS:
         vals = []
         for rp, seq in zip(out["run_path"], out["seq"], strict=True):
@@ -80,14 +82,49 @@ def with_output_paths(df: pd.DataFrame, out_dir) -> pd.DataFrame:
                 vals.append("")
                 continue
             rel = f"{rp}/{pattern.format(seq=int(seq))}"
-            if (out_dir / rel).is_file():
+            if is_file(rel):
                 vals.append(rel)
-            elif col == "clip_path" and (out_dir / rel[:-4]).with_suffix(".mp4").is_file():
+            elif col == "clip_path" and is_file(rel[:-4] + ".mp4"):
                 vals.append(rel[:-4] + ".mp4")
             else:
                 vals.append("")
         out[col] = vals
     return out
+
+
+class _FileLookup:
+    """``lookup(rel)``: ``(out_dir / rel).is_file()``, each folder listed once.
+
+    A folder's regular files (symbolic links followed, as ``Path.is_file``) are read
+    with one ``os.scandir``; a folder that cannot be listed falls back to asking each
+    path, and so does a name ``scandir`` cannot hold (``.``/``..`` parts: the plain
+    ``Path.is_file``).
+    """
+
+    def __init__(self, out_dir):
+        self.out_dir = out_dir
+        self.folders = {}
+
+    def __call__(self, rel: str) -> bool:
+        folder, _, name = rel.rpartition("/")
+        if not name or name in (".", "..") or "\0" in rel \
+                or any(p in (".", "..", "") for p in folder.split("/")):
+            return (self.out_dir / rel).is_file()
+        files = self.folders.get(folder)
+        if files is None:
+            files = self.folders[folder] = self._list(folder)
+        if files is False:
+            return (self.out_dir / rel).is_file()
+        return name in files
+
+    def _list(self, folder):
+        try:
+            with os.scandir(self.out_dir / folder) as it:
+                return {e.name for e in it if e.is_file()}
+        except (FileNotFoundError, NotADirectoryError):
+            return set()
+        except OSError:
+            return False
 
 
 def _csvt_type(col: str, s: pd.Series) -> str:

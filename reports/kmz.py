@@ -244,7 +244,7 @@ def _href(path: str) -> str:
     return html.escape(quote(path, safe="/."), quote=True)
 
 
-def _lookat(parent, lon, lat):
+def _lookat(b, lon, lat):
     """A LookAt over the points (straight down, range from their extent)."""
     lon = np.asarray(lon, float)
     lat = np.asarray(lat, float)
@@ -255,17 +255,18 @@ def _lookat(parent, lon, lat):
     lo, la = 0.5 * (lon.min() + lon.max()), 0.5 * (lat.min() + lat.max())
     ext = max((lat.max() - lat.min()) * 111_195.0,
               (lon.max() - lon.min()) * 111_195.0 * math.cos(math.radians(la)))
-    la_el = _sub(parent, "LookAt")
-    _sub(la_el, "longitude", f"{lo:.7f}")
-    _sub(la_el, "latitude", f"{la:.7f}")
-    _sub(la_el, "altitude", "0")
-    _sub(la_el, "heading", "0")
-    _sub(la_el, "tilt", "0")
-    _sub(la_el, "range", f"{max(1.6 * ext, 800.0):.0f}")
-    _sub(la_el, "altitudeMode", "relativeToGround")
+    b.open("LookAt")
+    b.leaf("longitude", f"{lo:.7f}")
+    b.leaf("latitude", f"{la:.7f}")
+    b.leaf("altitude", "0")
+    b.leaf("heading", "0")
+    b.leaf("tilt", "0")
+    b.leaf("range", f"{max(1.6 * ext, 800.0):.0f}")
+    b.leaf("altitudeMode", "relativeToGround")
+    b.close()
 
 
-def _styles(doc, icon_href: dict, variants: list):
+def _styles(b, icon_href: dict):
     """Per class a StyleMap (label shown on hover only) and the line styles;
     ``icon_href``: mode -> the icon's link.
     """
@@ -273,30 +274,55 @@ def _styles(doc, icon_href: dict, variants: list):
         [("invalid", INVALID_COLOUR, 0.6, 2)]
     for name, colour, scale, width in colours:
         for kind, label in (("n", 0.0), ("h", 1.0)):
-            st = _sub(doc, "Style", id=f"curve_{name}_{kind}")
-            ic = _sub(st, "IconStyle")
-            _sub(ic, "color", colour)
-            _sub(ic, "scale", f"{scale if kind == 'n' else scale * 1.3:.2f}")
-            _variant(_sub(_sub(ic, "Icon"), "href"), icon_href, variants)
-            _sub(_sub(st, "LabelStyle"), "scale", f"{label:.1f}")
-            ls = _sub(st, "LineStyle")
-            _sub(ls, "color", colour)
-            _sub(ls, "width", f"{width}")
-        sm = _sub(doc, "StyleMap", id=f"curve_{name}")
+            b.open("Style", id=f"curve_{name}_{kind}")
+            b.open("IconStyle")
+            b.leaf("color", colour)
+            b.leaf("scale", f"{scale if kind == 'n' else scale * 1.3:.2f}")
+            b.open("Icon")
+            b.variant("href", icon_href)
+            b.close()
+            b.close()
+            b.open("LabelStyle")
+            b.leaf("scale", f"{label:.1f}")
+            b.close()
+            b.open("LineStyle")
+            b.leaf("color", colour)
+            b.leaf("width", f"{width}")
+            b.close()
+            b.close()
+        b.open("StyleMap", id=f"curve_{name}")
         for key, kind in (("normal", "n"), ("highlight", "h")):
-            pair = _sub(sm, "Pair")
-            _sub(pair, "key", key)
-            _sub(pair, "styleUrl", f"#curve_{name}_{kind}")
-    st = _sub(doc, "Style", id="track")
-    ls = _sub(st, "LineStyle")
-    _sub(ls, "color", "ff707070")
-    _sub(ls, "width", "2")
+            b.open("Pair")
+            b.leaf("key", key)
+            b.leaf("styleUrl", f"#curve_{name}_{kind}")
+            b.close()
+        b.close()
+    b.open("Style", id="track")
+    b.open("LineStyle")
+    b.leaf("color", "ff707070")
+    b.leaf("width", "2")
+    b.close()
+    b.close()
 
 
-def _schema(doc, sid):
-    sc = _sub(doc, "Schema", name="curve", id=sid)
-    for col, kind in [(c, k) for c, _, _, k in _KEY_VALUES] + list(_EXTRA_FIELDS):
-        _sub(sc, "SimpleField", name=col, type=kind)
+_FIELDS = tuple((c, k) for c, _, _, k in _KEY_VALUES) + _EXTRA_FIELDS
+
+
+def _schema(b, sid):
+    b.open("Schema", name="curve", id=sid)
+    for col, kind in _FIELDS:
+        b.leaf("SimpleField", name=col, type=kind)
+    b.close()
+
+
+def _typed_fields(row) -> list:
+    """``(column, text)`` of the typed fields of a curve that have a value."""
+    out = []
+    for col, kind in _FIELDS:
+        text = _typed(getattr(row, col, None), kind)
+        if text != "":
+            out.append((col, text))
+    return out
 
 
 def _reasons_words(reason) -> str:
@@ -358,13 +384,12 @@ def _balloon(row, links: dict, table: tuple | None = None) -> str:
     return f"{head}{img}{cells}{foot}"
 
 
-def _extended(pm, row, sid):
-    ext = _sub(pm, "ExtendedData")
-    sd = _sub(ext, "SchemaData", schemaUrl=f"#{sid}")
-    for col, kind in [(c, k) for c, _, _, k in _KEY_VALUES] + list(_EXTRA_FIELDS):
-        text = _typed(getattr(row, col, None), kind)
-        if text != "":
-            _sub(sd, "SimpleData", text, name=col)
+def _extended(b, row, sid):
+    b.open("ExtendedData")
+    b.open("SchemaData", schemaUrl=f"#{sid}")
+    b.leaves("SimpleData", "name", _typed_fields(row))
+    b.close()
+    b.close()
 
 
 def legend_html(limits) -> str:
@@ -415,58 +440,77 @@ def legend_png(limits) -> bytes:
     return cv2.imencode(".png", img)[1].tobytes()
 
 
-def _screen_overlay(doc, href: dict, variants: list):
-    so = _sub(doc, "ScreenOverlay")
-    _sub(so, "name", "legend")
-    _variant(_sub(_sub(so, "Icon"), "href"), href, variants)
-    _sub(so, "overlayXY", x="0", y="0", xunits="fraction", yunits="fraction")
-    _sub(so, "screenXY", x="10", y="30", xunits="pixels", yunits="pixels")
-    _sub(so, "size", x="0", y="0", xunits="pixels", yunits="pixels")
+def _screen_overlay(b, href: dict):
+    b.open("ScreenOverlay")
+    b.leaf("name", "legend")
+    b.open("Icon")
+    b.variant("href", href)
+    b.close()
+    b.leaf("overlayXY", x="0", y="0", xunits="fraction", yunits="fraction")
+    b.leaf("screenXY", x="10", y="30", xunits="pixels", yunits="pixels")
+    b.leaf("size", x="0", y="0", xunits="pixels", yunits="pixels")
+    b.close()
 
 
-def _extra_layer(doc, layer: KmlLayer):
-    f = _sub(doc, "Folder")
-    _sub(f, "name", str(layer.name))
+def _extra_layer(b, layer: KmlLayer):
+    b.open("Folder")
+    b.leaf("name", str(layer.name))
     if not layer.visible:
-        _sub(f, "visibility", "0")
+        b.leaf("visibility", "0")
     if layer.description:
-        _sub(f, "description", layer.description)
+        b.leaf("description", layer.description)
     for k, p in enumerate(layer.points):
         sid = _id("xp", f"{layer.name}/{k}")
-        pm = _sub(f, "Placemark")
-        _sub(pm, "name", str(p.name))
+        b.open("Placemark")
+        b.leaf("name", str(p.name))
         if p.snippet:
-            _sub(pm, "Snippet", str(p.snippet), maxLines="1")
+            b.leaf("Snippet", str(p.snippet), maxLines="1")
         if p.description:
-            _sub(pm, "description", p.description)
+            b.leaf("description", p.description)
         if p.when:
-            _sub(_sub(pm, "TimeStamp"), "when", str(p.when))
-        st = _sub(pm, "Style", id=sid)
-        ic = _sub(st, "IconStyle")
-        _sub(ic, "color", p.colour)
+            b.open("TimeStamp")
+            b.leaf("when", str(p.when))
+            b.close()
+        b.open("Style", id=sid)
+        b.open("IconStyle")
+        b.leaf("color", p.colour)
+        b.close()
+        b.close()
         if p.data:
-            ext = _sub(pm, "ExtendedData")
+            b.open("ExtendedData")
             for name, text in p.data:
-                _sub(_sub(ext, "Data", name=str(name)), "value", str(text))
-        _sub(_sub(pm, "Point"), "coordinates", _coords([p.lon], [p.lat]))
+                b.open("Data", name=str(name))
+                b.leaf("value", str(text))
+                b.close()
+            b.close()
+        b.open("Point")
+        b.leaf("coordinates", _coords([p.lon], [p.lat]))
+        b.close()
+        b.close()
     for k, line in enumerate(layer.lines):
-        pm = _sub(f, "Placemark")
-        _sub(pm, "name", str(line.name))
+        b.open("Placemark")
+        b.leaf("name", str(line.name))
         if line.description:
-            _sub(pm, "description", line.description)
+            b.leaf("description", line.description)
         if line.begin or line.end:
-            span = _sub(pm, "TimeSpan")
+            b.open("TimeSpan")
             if line.begin:
-                _sub(span, "begin", str(line.begin))
+                b.leaf("begin", str(line.begin))
             if line.end:
-                _sub(span, "end", str(line.end))
-        st = _sub(pm, "Style", id=_id("xl", f"{layer.name}/{k}"))
-        ls = _sub(st, "LineStyle")
-        _sub(ls, "color", line.colour)
-        _sub(ls, "width", f"{line.width:g}")
-        ls = _sub(pm, "LineString")
-        _sub(ls, "tessellate", "1")
-        _sub(ls, "coordinates", _coords(line.lon, line.lat))
+                b.leaf("end", str(line.end))
+            b.close()
+        b.open("Style", id=_id("xl", f"{layer.name}/{k}"))
+        b.open("LineStyle")
+        b.leaf("color", line.colour)
+        b.leaf("width", f"{line.width:g}")
+        b.close()
+        b.close()
+        b.open("LineString")
+        b.leaf("tessellate", "1")
+        b.leaf("coordinates", _coords(line.lon, line.lat))
+        b.close()
+        b.close()
+    b.close()
 
 
 # ------------------------------------------------------------------ the document
@@ -509,10 +553,12 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
                         extra_layers=(), kmz_name: str = "campaign.kmz") -> dict:
     """Build the KML documents (UTF-8 bytes) of ``campaign.kml`` and ``campaign.kmz``.
 
-    The tree is built once for all ``modes``; the texts that differ between the files
-    (icon and legend hrefs, the links of each balloon: module table) are written as
-    per-mode variants into one serialisation (:func:`_serialise_variants`), so each
-    document is byte for byte the one a build for that mode alone gives.
+    The document is written once for all ``modes`` as KML text (:class:`_TextKml`: the
+    bytes ElementTree writes for the same tree, indented with one space); the texts that
+    differ between the files (icon and legend hrefs, the links of each balloon: module
+    table) are per-mode slots filled when each document is joined, so each document is
+    byte for byte the one a build for that mode alone gives (``_build`` with
+    :class:`_EtreeKml`, the plain tree, is the reference of the tests).
 
     Parameters
     ----------
@@ -544,13 +590,19 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
         if mode not in ("kmz", "kml"):
             raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', "
                              "'kml'.")
+    return _build(_TextKml(modes), classifier, tracks, pictures, modes=modes, limits=limits,
+                  extra_layers=extra_layers, kmz_name=kmz_name)
+
+
+def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
+           kmz_name) -> dict:
+    """The documents of :func:`build_kml_documents`, written through the builder ``b``
+    (:class:`_TextKml`; :class:`_EtreeKml` is the plain reference).
+    """
     tracks = tracks or {}
     packed = frozenset(pictures)
     files = {m: "" if m == "kmz" else f"{kmz_name}/" for m in modes}
-    variants = []   # (element, {mode: text}) of the texts that differ between the modes
-    ET.register_namespace("", KML_NS)
-    kml = ET.Element(f"{{{KML_NS}}}kml")
-    doc = _sub(kml, "Document")
+    b.open("Document")
     df = classifier.copy()
     for col in ("seq", "friction_class", "reject_reason", "lat", "lon", "start_utc",
                 "stop_utc", "cof_half_slip"):
@@ -564,28 +616,34 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
     # the rows as itertuples gives them, made once (not once per class folder)
     df["_pos"] = np.arange(len(df))
     records = _records(df)
+    # the selections below read only these columns: made on them alone (the same rows,
+    # without taking every column of the classifier at each step)
+    df = df[[c for c in ("night", "run", "seq", "friction_class", "lat", "lon", "track",
+                         "direction", "_valid", "_located", "_pos") if c in df.columns]]
     n_ok = int((df["_valid"] & df["_located"]).sum())
-    _sub(doc, "name", "TriSpec traction curves")
-    _sub(doc, "open", "1")
-    _sub(doc, "Snippet", f"{n_ok} valid located curves of {len(df)} cycles, "
-         f"{df[['night', 'run']].drop_duplicates().shape[0]} runs", maxLines="1")
-    _sub(doc, "description", legend_html(limits))
+    b.leaf("name", "TriSpec traction curves")
+    b.leaf("open", "1")
+    b.leaf("Snippet", f"{n_ok} valid located curves of {len(df)} cycles, "
+           f"{df[['night', 'run']].drop_duplicates().shape[0]} runs", maxLines="1")
+    b.leaf("description", legend_html(limits))
     loc = df[df["_located"]]
-    _lookat(doc, pd.to_numeric(loc["lon"]), pd.to_numeric(loc["lat"]))
-    _styles(doc, {m: f + ICON_MEMBER for m, f in files.items()}, variants)
-    _screen_overlay(doc, {m: f + LEGEND_MEMBER for m, f in files.items()}, variants)
+    _lookat(b, pd.to_numeric(loc["lon"]), pd.to_numeric(loc["lat"]))
+    _styles(b, {m: f + ICON_MEMBER for m, f in files.items()})
+    _screen_overlay(b, {m: f + LEGEND_MEMBER for m, f in files.items()})
     runs = sorted({(n, r) for n, r in zip(df["night"], df["run"], strict=True)}
                   | {(str(n), str(r)) for n, r in tracks})
-    nights = {}
-    for night, run in runs:
-        if night not in nights:
-            nf = _sub(doc, "Folder")
-            _sub(nf, "name", night)
+    night_open = None
+    for night, run in runs:   # sorted: the runs of a night follow each other
+        if night != night_open:
+            if night_open is not None:
+                b.close()
+            b.open("Folder")
+            b.leaf("name", night)
             nsub = loc[loc["night"] == night]
-            _lookat(nf, pd.to_numeric(nsub["lon"]), pd.to_numeric(nsub["lat"]))
-            nights[night] = nf
-        rf = _sub(nights[night], "Folder")
-        _sub(rf, "name", run)
+            _lookat(b, pd.to_numeric(nsub["lon"]), pd.to_numeric(nsub["lat"]))
+            night_open = night
+        b.open("Folder")
+        b.leaf("name", run)
         sub = df[(df["night"] == night) & (df["run"] == run)]
         sub = sub.sort_values("seq", kind="stable")
         ok = sub[sub["_valid"] & sub["_located"]]
@@ -595,8 +653,8 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
         for col in ("track", "direction"):
             if col in sub and len(sub) and str(sub[col].iloc[0] or "") not in ("", "nan"):
                 desc.append(f"{col}: {sub[col].iloc[0]}")
-        _sub(rf, "Snippet", desc[0], maxLines="1")
-        _sub(rf, "description", "<br/>".join(html.escape(d) for d in desc))
+        b.leaf("Snippet", desc[0], maxLines="1")
+        b.leaf("description", "<br/>".join(html.escape(d) for d in desc))
         trk = tracks.get((night, run))
         rsub = sub[sub["_located"]]
         lons = list(pd.to_numeric(rsub["lon"]))
@@ -605,58 +663,246 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
             keep = one_per_second(trk["utc_ns"])
             lons += list(np.asarray(trk["lon"], float)[keep])
             lats += list(np.asarray(trk["lat"], float)[keep])
-        _lookat(rf, lons, lats)
+        _lookat(b, lons, lats)
         for cls in CLASS_ORDER:
             members = ok[ok["friction_class"] == cls]
             if members.empty:
                 continue
             name = f"{cls} - {night}/{run}"
-            cf, sid = _curve_container(rf, name)
+            sid = _curve_container(b, name)
             for pos in members["_pos"]:
                 row = records[pos]
-                _placemark(cf, row, f"#curve_{cls}", _links_by_mode(row, modes, packed),
-                           sid, variants)
+                _placemark(b, row, f"#curve_{cls}", _links_by_mode(row, modes, packed), sid)
+            b.close()
         if trk is not None and len(trk["lat"]) >= 2:
-            tf = _sub(rf, "Folder")
-            _sub(tf, "name", f"track - {night}/{run}")
+            b.open("Folder")
+            b.leaf("name", f"track - {night}/{run}")
             t, lat, lon = (np.asarray(trk[k]) for k in ("utc_ns", "lat", "lon"))
             keep = one_per_second(t)
             t, lat, lon = t[keep], lat[keep], lon[keep]
-            pm = _sub(tf, "Placemark")
-            _sub(pm, "name", "measured track")
-            _sub(pm, "styleUrl", "#track")
-            ls = _sub(pm, "LineString")
-            _sub(ls, "tessellate", "1")
-            _sub(ls, "coordinates", _coords(lon, lat))
+            b.open("Placemark")
+            b.leaf("name", "measured track")
+            b.leaf("styleUrl", "#track")
+            b.open("LineString")
+            b.leaf("tessellate", "1")
+            b.leaf("coordinates", _coords(lon, lat))
+            b.close()
+            b.close()
             for pos in ok["_pos"]:
                 row = records[pos]
                 t0 = pd.Timestamp(row.start_utc).value
                 t1 = pd.Timestamp(row.stop_utc).value
-                a, b = np.searchsorted(t, [t0, t1], side="left")
-                sel = slice(max(a - 1, 0), min(b + 1, len(t)))
+                i0, i1 = np.searchsorted(t, [t0, t1], side="left")
+                sel = slice(max(i0 - 1, 0), min(i1 + 1, len(t)))
                 if sel.stop - sel.start < 2:
                     continue
-                pm = _sub(tf, "Placemark")
-                _sub(pm, "name", f"{int(row.seq)} ({row.friction_class})")
-                _sub(pm, "Snippet", str(row.curve_id), maxLines="1")
-                span = _sub(pm, "TimeSpan")  # KML 2.2 order: TimePrimitive before styleUrl
-                _sub(span, "begin", str(row.start_utc))
-                _sub(span, "end", str(row.stop_utc))
-                _sub(pm, "styleUrl", f"#curve_{row.friction_class}"
-                     if row.friction_class in CLASS_COLOURS else "#curve_invalid")
-                ls = _sub(pm, "LineString")
-                _sub(ls, "tessellate", "1")
-                _sub(ls, "coordinates", _coords(lon[sel], lat[sel]))
+                b.open("Placemark")
+                b.leaf("name", f"{int(row.seq)} ({row.friction_class})")
+                b.leaf("Snippet", str(row.curve_id), maxLines="1")
+                b.open("TimeSpan")  # KML 2.2 order: TimePrimitive before styleUrl
+                b.leaf("begin", str(row.start_utc))
+                b.leaf("end", str(row.stop_utc))
+                b.close()
+                b.leaf("styleUrl", f"#curve_{row.friction_class}"
+                       if row.friction_class in CLASS_COLOURS else "#curve_invalid")
+                b.open("LineString")
+                b.leaf("tessellate", "1")
+                b.leaf("coordinates", _coords(lon[sel], lat[sel]))
+                b.close()
+                b.close()
+            b.close()
         if not bad.empty:
-            bf, sid = _curve_container(rf, f"rejected - {night}/{run}", hidden=True)
+            sid = _curve_container(b, f"rejected - {night}/{run}", hidden=True)
             for pos in bad["_pos"]:
                 row = records[pos]
-                _placemark(bf, row, "#curve_invalid", _links_by_mode(row, modes, packed),
-                           sid, variants, hidden=True)
+                _placemark(b, row, "#curve_invalid", _links_by_mode(row, modes, packed), sid,
+                           hidden=True)
+            b.close()
+        b.close()   # the run's folder
+    if night_open is not None:
+        b.close()
     for layer in extra_layers:
-        _extra_layer(doc, layer)
-    ET.indent(kml, space=" ")
-    return _serialise_variants(kml, variants, modes)
+        _extra_layer(b, layer)
+    b.close()   # Document
+    return b.documents()
+
+
+def _serialisation_error(text):
+    """ElementTree's error for a text or attribute it cannot write."""
+    return TypeError(f"cannot serialize {text!r} (type {type(text).__name__})")
+
+
+_INDENT = ["\n" + " " * k for k in range(64)]
+
+
+class _TextKml:
+    r"""Writes the KML text directly: the bytes of :class:`_EtreeKml` (the tree, then
+    ``ET.indent(space=" ")`` and ``ET.tostring(encoding="utf-8", xml_declaration=True)``)
+    without the tree.
+
+    Why the same bytes: ElementTree writes an element as ``<tag`` and its attributes
+    in insertion order (``_escape_attrib``), then ``>``, its text (``_escape_cdata``),
+    its children and ``</tag>``, or `` />`` when it has neither text nor children;
+    ``ET.indent`` gives an element with children the text ``\n`` + one space per
+    level of its children and each child that tail, the last child the tail of its
+    parent's level, and leaves the texts of elements without children as they are.
+    Here each element is written in document order with those same pieces: an opened
+    element's start tag is closed with ``>`` by its first child (or with `` />`` by
+    :meth:`close` when it has none).  The root ``kml`` carries the default namespace
+    ``xmlns`` ElementTree declares.  Texts that differ between the modes (``variant``)
+    are slots filled per mode when the documents are joined, each as that mode's own
+    leaf (`` />`` when empty).  Non-string texts raise ElementTree's ``TypeError``.
+    """
+
+    def __init__(self, modes):
+        self.modes = tuple(modes)
+        self.parts = ["<?xml version='1.0' encoding='utf-8'?>\n<kml xmlns=\""
+                      + _escape_attrib(KML_NS) + '"']
+        self.tags = ["kml"]
+        self.has_child = [False]
+        self.slots = []   # (index in parts, tag, {mode: text})
+        self._heads = {}  # (tag, attribute items) -> start tag without its ">"
+        self._leaf_heads = {}   # (tag, attribute) -> {value: start tag} of leaves()
+
+    def _child(self) -> None:
+        """Close the open start tag (first child) and indent to the child's level."""
+        if self.has_child[-1]:
+            self.parts.append(_INDENT[len(self.tags)])
+        else:
+            self.has_child[-1] = True
+            self.parts.append(">" + _INDENT[len(self.tags)])
+
+    def _head(self, tag, attrs) -> str:
+        """``<tag`` and its attributes (made once per distinct tag and attributes)."""
+        key = (tag, *attrs.items())
+        head = self._heads.get(key)
+        if head is None:
+            head = "<" + tag
+            for k, v in attrs.items():
+                if not isinstance(v, str):
+                    raise _serialisation_error(v)
+                head += f' {k}="{_escape_attrib(v)}"'
+            self._heads[key] = head
+        return head
+
+    def open(self, tag, **attrs) -> None:
+        self._child()
+        self.parts.append(self._head(tag, attrs) if attrs else "<" + tag)
+        self.tags.append(tag)
+        self.has_child.append(False)
+
+    def close(self) -> None:
+        tag = self.tags.pop()
+        if self.has_child.pop():
+            self.parts.append(_INDENT[len(self.tags)] + "</" + tag + ">")
+        else:
+            self.parts.append(" />")
+
+    def leaf(self, tag, text=None, **attrs) -> None:
+        self._child()
+        head = self._head(tag, attrs) if attrs else "<" + tag
+        if text:
+            if not isinstance(text, str):
+                raise _serialisation_error(text)
+            self.parts.append(head + ">" + _escape_cdata(text) + "</" + tag + ">")
+        else:
+            if text is not None and not isinstance(text, str):
+                raise _serialisation_error(text)
+            self.parts.append(head + " />")
+
+    def leaves(self, tag, attr, items) -> None:
+        """``leaf(tag, text, **{attr: value})`` for each ``(value, text)`` of ``items``."""
+        items = list(items)
+        if not items:
+            return
+        self._child()
+        ind = _INDENT[len(self.tags)]
+        close = "</" + tag + ">"
+        heads = self._leaf_heads.setdefault((tag, attr), {})
+        pieces = []
+        for value, text in items:
+            head = heads.get(value) if isinstance(value, str) else None
+            if head is None:
+                head = self._head(tag, {attr: value})
+                if isinstance(value, str):
+                    heads[value] = head
+            if text:
+                if not isinstance(text, str):
+                    raise _serialisation_error(text)
+                pieces.append(head + ">" + _escape_cdata(text) + close)
+            else:
+                if text is not None and not isinstance(text, str):
+                    raise _serialisation_error(text)
+                pieces.append(head + " />")
+        self.parts.append(ind.join(pieces))
+
+    def variant(self, tag, texts: dict) -> None:
+        """A leaf whose text is ``texts[mode]`` in each mode's document."""
+        values = set(texts.values())
+        if len(values) == 1:
+            self.leaf(tag, values.pop())
+            return
+        self._child()
+        for text in values:
+            if not isinstance(text, str):
+                raise _serialisation_error(text)
+        self.slots.append((len(self.parts), tag, texts))
+        self.parts.append("")
+
+    def documents(self) -> dict:
+        """Mode -> document bytes (the root closed, a final newline)."""
+        while self.tags:
+            self.close()
+        out = {}
+        for m in self.modes:
+            parts = self.parts
+            if self.slots:
+                parts = parts[:]
+                for i, tag, texts in self.slots:
+                    text = texts[m]
+                    parts[i] = (f"<{tag}>{_escape_cdata(text)}</{tag}>" if text
+                                else f"<{tag} />")
+            out[m] = ("".join(parts) + "\n").encode("utf-8", "xmlcharrefreplace")
+        return out
+
+
+class _EtreeKml:
+    """The plain builder: an ElementTree, indented and written once per mode.
+
+    The reference of :class:`_TextKml` (``tests/test_campaign_stage_speed.py``).
+    """
+
+    def __init__(self, modes):
+        self.modes = tuple(modes)
+        ET.register_namespace("", KML_NS)
+        self.root = ET.Element(f"{{{KML_NS}}}kml")
+        self.stack = [self.root]
+        self.variants = []
+
+    def open(self, tag, **attrs) -> None:
+        self.stack.append(_sub(self.stack[-1], tag, **attrs))
+
+    def close(self) -> None:
+        self.stack.pop()
+
+    def leaf(self, tag, text=None, **attrs) -> None:
+        _sub(self.stack[-1], tag, text, **attrs)
+
+    def leaves(self, tag, attr, items) -> None:
+        for value, text in items:
+            self.leaf(tag, text, **{attr: value})
+
+    def variant(self, tag, texts: dict) -> None:
+        self.variants.append((_sub(self.stack[-1], tag), texts))
+
+    def documents(self) -> dict:
+        ET.indent(self.root, space=" ")
+        out = {}
+        for m in self.modes:
+            for el, texts in self.variants:
+                el.text = texts[m]
+            out[m] = ET.tostring(self.root, encoding="utf-8", xml_declaration=True) + b"\n"
+        return out
 
 
 def _records(df: pd.DataFrame) -> list:
@@ -671,6 +917,9 @@ def _links_by_mode(row, modes, packed) -> dict:
 
 def _serialise_variants(root, variants, modes) -> dict:
     """Per mode ``ET.tostring(root)`` with the texts of ``variants`` for that mode.
+
+    (The serialiser of ElementTree trees made with :func:`_sub` and :func:`_variant`;
+    :func:`build_kml_documents` writes its text with :class:`_TextKml` instead.)
 
     One serialisation for all modes: each variant text is a unique marker while the
     tree is written, then the marker is replaced by each mode's text, escaped and
@@ -781,39 +1030,44 @@ def _escape_cdata(text: str) -> str:
     return text
 
 
-def _curve_container(parent, name: str, hidden: bool = False):
+def _curve_container(b, name: str, hidden: bool = False):
     """A container of curve placemarks with its own typed Schema.
 
     A ``Document`` rather than a ``Folder``: GDAL's LIBKML driver takes the field
     types of a layer from the Schema of the layer's own Document (in a KMZ it does not
     resolve a ``#id`` Schema elsewhere in ``doc.kml``), so each class container
-    carries the Schema ``curve`` (KML 2.2 allows a Document inside a Folder).
+    carries the Schema ``curve`` (KML 2.2 allows a Document inside a Folder).  Left
+    open: the caller adds the placemarks and closes it.
     """
     sid = _id("s", name)
-    d = _sub(parent, "Document")
-    _sub(d, "name", name)
+    b.open("Document")
+    b.leaf("name", name)
     if hidden:
-        _sub(d, "visibility", "0")
-    _schema(d, sid)
-    return d, sid
+        b.leaf("visibility", "0")
+    _schema(b, sid)
+    return sid
 
 
-def _placemark(folder, row, style: str, links: dict, sid: str, variants: list,
-               hidden: bool = False):
+def _placemark(b, row, style: str, links: dict, sid: str, hidden: bool = False):
     """A curve's Placemark; ``links``: mode -> its links (the balloon of each mode is a
-    variant text, see :func:`_serialise_variants`).
+    variant text of the builder).
     """
-    pm = _sub(folder, "Placemark", id=_id("c", str(row.curve_id)))
-    _sub(pm, "name", str(int(row.seq)) if pd.notna(row.seq) else str(row.curve_id))
+    b.open("Placemark", id=_id("c", str(row.curve_id)))
+    b.leaf("name", str(int(row.seq)) if pd.notna(row.seq) else str(row.curve_id))
     if hidden:
-        _sub(pm, "visibility", "0")
-    _sub(pm, "Snippet", _snippet(row), maxLines="1")
-    _variant(_sub(pm, "description"), _balloons(row, links), variants)
+        b.leaf("visibility", "0")
+    b.leaf("Snippet", _snippet(row), maxLines="1")
+    b.variant("description", _balloons(row, links))
     if str(row.start_utc) not in ("", "nan", "None"):
-        _sub(_sub(pm, "TimeStamp"), "when", str(row.start_utc))
-    _sub(pm, "styleUrl", style)
-    _extended(pm, row, sid)
-    _sub(_sub(pm, "Point"), "coordinates", _coords([float(row.lon)], [float(row.lat)]))
+        b.open("TimeStamp")
+        b.leaf("when", str(row.start_utc))
+        b.close()
+    b.leaf("styleUrl", style)
+    _extended(b, row, sid)
+    b.open("Point")
+    b.leaf("coordinates", _coords([float(row.lon)], [float(row.lat)]))
+    b.close()
+    b.close()
 
 
 def _jpeg(png_path: Path) -> bytes | None:

@@ -283,34 +283,45 @@ def predictions_kml_folder(table: pd.DataFrame, classifier: pd.DataFrame) -> lis
     val = cur.pivot_table(
         index=["id", "source"], columns="quantity", values="value", aggfunc="first"
     )
+    # the pivot's rows as dicts, and the classifier's columns as lists, made once: the
+    # same values as ``val.loc[(id, source)]`` and ``df[col].iloc[i]`` per curve
+    rows = dict(zip(val.index, val.to_dict("records"), strict=True))
     df = classifier
     ok = np.array(valid_mask(df), bool) if "valid" in df else np.ones(len(df), bool)
     lat = pd.to_numeric(df.get("lat"), errors="coerce").to_numpy(float)
     lon = pd.to_numeric(df.get("lon"), errors="coerce").to_numpy(float)
     ok &= np.isfinite(lat) & np.isfinite(lon)
+    cols = {}
+
+    def column(name):   # a column as a list, made when first needed
+        if name not in cols:
+            cols[name] = df[name].tolist()
+        return cols[name]
+
     out = []
-    for i in np.nonzero(ok)[0]:
-        cid = str(df["curve_id"].iloc[i])
-        if (cid, "measured_fit") not in val.index:
+    for i in np.nonzero(ok)[0].tolist():
+        cid = str(column("curve_id")[i])
+        m = rows.get((cid, "measured_fit"))
+        if m is None:
             continue
-        m = val.loc[(cid, "measured_fit")]
         f1 = float(m["f_at_1_pct"])
         called = f1 < thr
-        is_low = str(df["friction_class"].iloc[i]) == "low"
+        classes = column("friction_class")
+        is_low = str(classes[i]) == "low"
         style = (
             ("true_low" if is_low else "false_low")
             if called
             else ("missed_low" if is_low else "true_not_low")
         )
         lines = [
-            f"class {df['friction_class'].iloc[i]}; detector (COF at 1 % < {thr:.4f}): "
+            f"class {classes[i]}; detector (COF at 1 % < {thr:.4f}): "
             + ("low" if called else "not low"),
             f"COF at 1 / 5 / 15 %: {f1:.3f} / {float(m['f_at_5_pct']):.3f} / "
             f"{float(m['f_at_15_pct']):.3f}",
             f"braking gain of WSP at 5 % instead of 15 %: {100 * float(m['gain_5_vs_15']):+.0f} %",
         ]
-        if (cid, "full_size") in val.index:
-            fs = val.loc[(cid, "full_size")]
+        fs = rows.get((cid, "full_size"))
+        if fs is not None:
             lines.append(
                 f"full-size wheel: f_max {float(fs['f_max']):.3f} at "
                 f"{float(fs['slip_at_f_max_pct']):.2f} %, f at 15 % {float(fs['f_at_15_pct']):.3f}"

@@ -38,7 +38,7 @@ from ..pipeline.results import provenance_json
 from .classifier import with_output_paths, write_classifier
 from ..pipeline.stats import HIGH_LIMIT, LOW_LIMIT
 from .csvsafe import neutralise
-from .curves import write_curve_tsv
+from .curves import write_curve_tsvs
 from .kmz import write_kml_and_kmz
 from .progress import null_progress, stage_iter
 from .statistics_tables import write_statistics_tables
@@ -54,8 +54,9 @@ def write_run_outputs(out_dir, run_result, skip=frozenset(), progress=None, *,
     """
     base = out_dir / run_result.night / run_result.run / "curves"
     rid = run_result.run_id
-    for seq, cd in stage_iter(sorted(run_result.curves.items()), f"curves {rid}", progress):
-        write_curve_tsv(base / f"{seq:04d}.tsv", cd.slip_pct, cd.cof)
+    # one folder check for all curves of the run; the progress hook still sees each curve
+    write_curve_tsvs((base / f"{seq:04d}.tsv", cd.slip_pct, cd.cof) for seq, cd in
+                     stage_iter(sorted(run_result.curves.items()), f"curves {rid}", progress))
     if "pictures" not in skip and run_result.rows:
         from .pictures import CurvePainter
 
