@@ -55,8 +55,6 @@ import dataclasses
 import hashlib
 import html
 import math
-import re
-import secrets
 import zipfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -338,15 +336,6 @@ def _snippet(row) -> str:
     if v:
         parts.append(f"{v} km/h")
     return ", ".join(parts)
-
-
-def _variant(el, texts: dict, variants: list) -> None:
-    """Give ``el`` the per-mode ``texts`` (one text when all modes agree)."""
-    values = set(texts.values())
-    if len(values) == 1:
-        el.text = values.pop()
-    else:
-        variants.append((el, texts))
 
 
 def _balloons(row, links: dict) -> dict:
@@ -913,101 +902,6 @@ def _records(df: pd.DataFrame) -> list:
 def _links_by_mode(row, modes, packed) -> dict:
     """The links of a curve in each mode (:func:`_links`)."""
     return {m: _links(row, m, packed) for m in modes}
-
-
-def _serialise_variants(root, variants, modes) -> dict:
-    """Per mode ``ET.tostring(root)`` with the texts of ``variants`` for that mode.
-
-    (The serialiser of ElementTree trees made with :func:`_sub` and :func:`_variant`;
-    :func:`build_kml_documents` writes its text with :class:`_TextKml` instead.)
-
-    One serialisation for all modes: each variant text is a unique marker while the
-    tree is written, then the marker is replaced by each mode's text, escaped and
-    encoded as ElementTree writes text (``&``, ``<``, ``>``; characters UTF-8 cannot
-    take as character references).  Should a marker be found anywhere else (a text
-    of the data holding it: practically never, it has a random part), each mode is
-    serialised on its own instead.
-    """
-    def plain(mode):
-        for el, texts in variants:
-            el.text = texts[mode]
-        return _tostring(root) + b"\n"
-
-    if len(modes) == 1 or not variants:
-        return {m: plain(m) for m in modes}
-    tag = secrets.token_hex(8)
-    for k, (el, _) in enumerate(variants):
-        el.text = f"\x00{tag}:{k}\x00"
-    whole = _tostring(root) + b"\n"
-    parts = re.split(rb"\x00" + tag.encode() + rb":(\d+)\x00", whole)
-    index = [int(i) for i in parts[1::2]]
-    if index != list(range(len(variants))) or tag.encode() in b"".join(parts[::2]):
-        return {m: plain(m) for m in modes}
-    out = {}
-    for m in modes:
-        enc = [_escape_cdata(texts[m]).encode("utf-8", "xmlcharrefreplace")
-               for _, texts in variants]
-        pieces = parts[:]
-        pieces[1::2] = enc
-        out[m] = b"".join(pieces)
-    return out
-
-
-class _NotPlain(Exception):
-    """A tree :func:`_tostring` does not write itself (ElementTree does)."""
-
-
-def _tostring(root) -> bytes:
-    """``ET.tostring(root, encoding="utf-8", xml_declaration=True)``, faster.
-
-    For the trees built here (every tag in the KML namespace, registered as the default
-    one; plain string attributes and texts) the same bytes, from one list of pieces
-    encoded once rather than ElementTree's writes through a text wrapper per piece;
-    any other tree goes to ElementTree.
-    """
-    out = ["<?xml version='1.0' encoding='utf-8'?>\n"]
-    try:
-        _write_element(root, out.append, f' xmlns="{_escape_attrib(KML_NS)}"')
-    except _NotPlain:
-        return ET.tostring(root, encoding="utf-8", xml_declaration=True)
-    return "".join(out).encode("utf-8", "xmlcharrefreplace")
-
-
-_NS_TAG = "{" + KML_NS + "}"
-
-
-def _write_element(elem, write, xmlns: str = "") -> None:
-    """``xml.etree.ElementTree._serialize_xml`` for a plain element of the KML namespace."""
-    tag = elem.tag
-    if not (isinstance(tag, str) and tag.startswith(_NS_TAG)) or ET._namespace_map.get(
-            KML_NS) != "":
-        raise _NotPlain
-    tag = tag[len(_NS_TAG):]
-    if "{" in tag or "}" in tag:
-        raise _NotPlain
-    text = elem.text
-    if text is not None and not isinstance(text, str):
-        raise _NotPlain
-    head = "<" + tag + xmlns
-    for k, v in elem.items():
-        if not (isinstance(k, str) and isinstance(v, str)) or "{" in k:
-            raise _NotPlain
-        head += f' {k}="{_escape_attrib(v)}"'
-    write(head)
-    if text or len(elem):
-        write(">")
-        if text:
-            write(_escape_cdata(text))
-        for e in elem:
-            _write_element(e, write)
-        write("</" + tag + ">")
-    else:
-        write(" />")
-    tail = elem.tail
-    if tail:
-        if not isinstance(tail, str):
-            raise _NotPlain
-        write(_escape_cdata(tail))
 
 
 def _escape_attrib(text: str) -> str:

@@ -3,9 +3,11 @@
 Each shortcut against the plain computation it replaces, on data made to hit its
 corners: the selection-network running median against ``scipy.ndimage.median_filter``
 (0-1 principle for the network, ties, block edges, float32, NaN fallback); the KML
-documents of both files from one build against one build per file (hostile texts,
-a marker that collides with the data); the Botev fixed point with its tables made
-once; the time-base decision reusing its residuals in the outlier pass.
+documents of both files from one build against one build per file (hostile texts);
+the Botev fixed point with its tables made once; the time-base decision reusing its
+residuals in the outlier pass; the decision-unit medians by ``np.partition`` against
+``np.median``; the in-order shortcut of ``stamp_outliers`` against the sort.  (The KML
+text builder against the ElementTree build: ``tests/test_campaign_stage_speed.py``.)
 """
 
 from __future__ import annotations
@@ -83,7 +85,7 @@ def _classifier():
     return pd.DataFrame(rows)
 
 
-def test_kml_documents_of_one_build_equal_one_build_per_file(monkeypatch):
+def test_kml_documents_of_one_build_equal_one_build_per_file():
     df = _classifier()
     t = np.arange(0, 40) * 500_000_000 + pd.Timestamp("2008-10-14T22:00:00Z").value
     tracks = {("n\u00fcght", "101"): {"utc_ns": t, "lat": 52 + 1e-5 * np.arange(40),
@@ -93,13 +95,6 @@ def test_kml_documents_of_one_build_equal_one_build_per_file(monkeypatch):
     for mode in ("kml", "kmz"):
         assert both[mode] == kmz.build_kml_document(df, tracks, packed, mode=mode)
     assert both["kml"] != both["kmz"]
-    # a marker found in the data: each mode serialised on its own, the same bytes
-    df.loc[0, "track"] = "\x00deadbeefdeadbeef:0\x00"
-    monkeypatch.setattr(kmz.secrets, "token_hex", lambda n: "deadbeefdeadbeef")
-    both = kmz.build_kml_documents(df, tracks, packed, modes=("kml", "kmz"))
-    monkeypatch.undo()
-    for mode in ("kml", "kmz"):
-        assert both[mode] == kmz.build_kml_document(df, tracks, packed, mode=mode)
 
 
 def test_kde_fixed_point_tables_change_no_bit():
@@ -129,28 +124,6 @@ def test_time_base_outlier_pass_reuses_its_residuals(monkeypatch):
             ref = sync.decide_time_base(t, [counts], "x")
         assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
         assert repr(got[2]) == repr(ref[2])
-
-
-def test_fast_serialiser_writes_elementtrees_bytes(monkeypatch):
-    import xml.etree.ElementTree as ET
-
-    ET.register_namespace("", kmz.KML_NS)
-    root = ET.Element(f"{{{kmz.KML_NS}}}kml")
-    doc = kmz._sub(root, "Document", id='a"b<&>\r\n\tc')
-    kmz._sub(doc, "name", "x < y & z > \u00fc \ud800 \x01")
-    kmz._sub(doc, "empty")
-    kmz._sub(doc, "blank", "")
-    kmz._sub(kmz._sub(doc, "Folder", visibility="0", b="2"), "name", "]]>")
-    ET.indent(root, space=" ")
-    assert kmz._tostring(root) == ET.tostring(root, encoding="utf-8", xml_declaration=True)
-    ET.SubElement(doc, "{urn:other}thing").text = "t"   # another namespace: ElementTree
-    assert kmz._tostring(root) == ET.tostring(root, encoding="utf-8", xml_declaration=True)
-    # a whole document as ElementTree writes it
-    df = _classifier()
-    fast = kmz.build_kml_documents(df, None, frozenset({"n/101/0002"}))
-    monkeypatch.setattr(kmz, "_tostring", lambda r: ET.tostring(r, encoding="utf-8",
-                                                                xml_declaration=True))
-    assert fast == kmz.build_kml_documents(df, None, frozenset({"n/101/0002"}))
 
 
 def _group_robust_size_plain(x, group, n_groups):
