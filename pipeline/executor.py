@@ -38,10 +38,25 @@ def _worker_init(workers: int) -> None:
     pa.set_cpu_count(max(1, (os.cpu_count() or 1) // max(1, workers)))
 
 
+def _preload() -> None:
+    """Import, before the workers are forked, the modules a run imports on first use
+    (pyproj for the WGS84 positions of the cycles, with the ``ssl``, ``http`` and
+    ``certifi`` modules it pulls in; Arrow's pandas bridge), so that no worker pays for
+    them in its first run (measured: a first run in a fresh process took 1.4-1.6 s
+    against 0.9-1.0 s for the next ones, and as long as they with these imported).
+    Only modules: no PROJ context or transformer is made in the parent and inherited
+    across ``fork``.
+    """
+    with contextlib.suppress(ImportError):
+        import pyarrow.pandas_compat  # noqa: F401
+        import pyproj  # noqa: F401
+
+
 @contextlib.contextmanager
 def _pool(workers: int):
     """A process pool whose workers ignore SIGINT and that is torn down at once when the
     caller is interrupted or fails (no waiting for the runs still in the workers)."""
+    _preload()
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
                                initargs=(workers,))
     try:
