@@ -106,13 +106,21 @@ def execute(tasks, workers: int, scheduler: str | None):
 def mapper(workers: int, scheduler):
     """A ``map(func, tasks)`` over the run executor's resources: here, a local
     process pool, or a dask.distributed cluster (results in task order).
+
+    The map function carries ``workers``, the number of processes the tasks are spread
+    over (the rheology stage deals its curves into a multiple of it); None here.
     """
     if scheduler:
         from dask.distributed import Client
 
         client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
+        def cmap(func, tasks):
+            return client.gather(client.map(func, list(tasks), pure=False))
+
+        # how many workers the tasks are spread over (callers size their parts by it)
+        cmap.workers = max(1, len(client.scheduler_info().get("workers", {})))
         try:
-            yield lambda func, tasks: client.gather(client.map(func, list(tasks), pure=False))
+            yield cmap
         finally:
             if client is not scheduler:
                 client.close()
@@ -122,6 +130,7 @@ def mapper(workers: int, scheduler):
                 tasks = list(tasks)
                 return list(pool.map(func, tasks,
                                      chunksize=max(1, len(tasks) // (4 * workers))))
+            pmap.workers = workers   # callers size their parts by it
             yield pmap
     else:
         yield None

@@ -41,3 +41,10 @@ def test_pool_workers_start_with_the_modules_of_a_run_imported():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=120)
     assert out.stdout.strip() == "True", out.stderr
+
+
+def test_mapper_says_how_many_workers_share_the_tasks():
+    with mapper(2, None) as pmap:
+        assert pmap.workers == 2
+    with mapper(1, None) as pmap:
+        assert pmap is None

@@ -217,7 +217,7 @@ def test_parts_on_a_mapper_give_the_one_batch_answers(field_set):
 
     parts = R.invert_many(curves, speed_kmh=80.0, normal_load=1200.0, model="auto",
                           mapper=mapper)
-    assert tasks == [2]
+    assert tasks == [2, 2]  # BL, Eyring and the screen in parts; then the Maxwell fits
     for a, b in zip(bulk, parts, strict=True):
         assert (a.model, a.reason, a.status) == (b.model, b.reason, b.status)
         assert a.values == b.values and a.errors == b.errors
@@ -238,3 +238,200 @@ def test_class_fit_from_the_stage_fits_equals_the_fit_from_scratch(field_set):
     b = R.fit_class(prepared, v, contacts, fits=fits)
     assert a.model == b.model == "eyring"
     assert a.values == b.values and a.errors == b.errors
+
+
+# ------------------------------------------------------------------ hostile curves
+
+
+def _refused_where_marked(monkeypatch):
+    """``FullFilmBatch.evaluate`` refuses (NaN) every curve whose first bin is < -0.5."""
+    orig = B.FullFilmBatch.evaluate
+
+    def evaluate(self, x, idx, start=None):
+        r, st = orig(self, x, idx, start)
+        r = r.copy()
+        r[np.asarray(self.y)[np.asarray(idx), 0] < -0.5] = np.nan
+        return r, st
+
+    monkeypatch.setattr(B.FullFilmBatch, "evaluate", evaluate)
+
+
+@pytest.mark.parametrize("model", ["eyring", "maxwell", "auto"])
+def test_a_curve_the_model_refuses_does_not_sink_its_batch(field_set, monkeypatch, model):
+    """Finding 1: a refused curve's NaN Jacobian used to kill the covariances of all."""
+    curves, _, _ = field_set
+    good = curves[0]
+    sp, f = good
+    bad = (sp, np.where((sp >= 0.3) & (sp < 0.6), -0.9, f))  # marker: first bin -0.9
+    alone = R.invert_many([good], speed_kmh=80.0, normal_load=1200.0, model=model)[0]
+    _refused_where_marked(monkeypatch)
+    got = R.invert_many([bad, good], speed_kmh=80.0, normal_load=1200.0, model=model)
+    if model == "auto":  # BL still fits it
+        assert got[0].model == "bl" and got[0].rheology is not None
+    else:
+        assert got[0].model == "none" and got[0].rheology is None
+        assert "fit failed" in got[0].reason, got[0].reason
+    assert got[1].model == alone.model and got[1].values == alone.values
+    assert got[1].errors == alone.errors
+
+
+class _CollinearModel:
+    """``r = exp(-(x0 + x1))`` at every point: two identical Jacobian columns, every
+    step accepted, so that ``lambda`` shrinks until ``1 + lambda == 1`` and the damped
+    normal matrix is exactly singular (row 0); row 1 is a plain linear problem.
+    """
+
+    n = 5
+
+    def evaluate(self, x, idx, start=None):
+        idx = np.asarray(idx)
+        r = np.empty((idx.size, self.n))
+        for j, i in enumerate(idx):
+            r[j] = np.exp(-(x[j, 0] + x[j, 1])) if i == 0 else (
+                x[j, 0] - np.arange(self.n) + 2.0 * x[j, 1] * np.arange(self.n))
+        return r, (r.ravel(),) * 5
+
+    def jacobian(self, x, idx, state, upper):
+        idx = np.asarray(idx)
+        j = np.empty((idx.size, self.n, 2))
+        for q, i in enumerate(idx):
+            if i == 0:
+                j[q] = -np.exp(-(x[q, 0] + x[q, 1]))
+            else:
+                j[q, :, 0], j[q, :, 1] = 1.0, 2.0 * np.arange(self.n)
+        return j
+
+
+def test_a_singular_normal_matrix_is_a_refused_step_not_an_exception():
+    """Finding 2: ``np.linalg.solve`` raised ``Singular matrix`` out of the stage."""
+    lower, upper = np.array([-1e3, -1e3]), np.array([1e3, 1e3])
+    x0 = np.array([[0.0, 0.0], [3.0, 1.0]])
+    x, jac, res, conv = B.levenberg_marquardt(_CollinearModel(), x0, lower, upper)
+    xs, _, rs, cs = B.levenberg_marquardt(_CollinearModel(), x0[1:], lower, upper,
+                                          rows=np.array([1]))
+    np.testing.assert_array_equal(x[1], xs[0])  # the other problem as if alone
+    np.testing.assert_array_equal(res[1], rs[0])
+    assert conv[1] == cs[0]
+    assert np.all(np.isfinite(res[0])) and x[0].sum() > 30  # went downhill, then stopped
+
+
+@pytest.mark.parametrize("slips", [[5.0], [2.0, 5.0], [1.0, 2.0, 3.0, 4.0]])
+@pytest.mark.parametrize("model", ["eyring", "auto"])
+def test_too_few_slip_bins_give_no_model_in_both_paths(model, slips):
+    """Finding 4: a curve binned to fewer bins than a fit can identify was reported as
+    fitted (SE ~1e-17, AICc inf); now ``model = none``, "only N distinct slip bins".
+    """
+    sp = np.repeat(slips, 1000 // len(slips))
+    f = 0.02 + 0.005 * np.log(sp) + 1e-4 * np.random.default_rng(0).normal(size=sp.size)
+    kw = dict(speed_kmh=80.0, normal_load=1200.0, model=model)
+    one = R.invert_curve(sp, f, **kw)
+    bulk = R.invert_many([(sp, f), (sp, f)], **kw)[0]
+    n = len(slips)
+    need = 5 if model == "eyring" else 4  # p + 2: Eyring 3, BL 2 parameters
+    for r in (one, bulk):
+        if n < need:
+            assert r.model == "none" and r.rheology is None, (r.model, r.reason)
+            assert f"only {n} distinct slip bin" in r.reason
+        else:  # auto, 4 bins: BL (2 parameters) only, Eyring refused
+            assert r.model == "bl" and np.isfinite(r.aicc), r.reason
+            assert r.criteria["eyring"]["admissible"] is False
+
+
+def _short_curves(field_set):
+    curves, _, _ = field_set
+    return [(sp[::step], f[::step]) for sp, f in curves[:9] for step in (13, 29)]
+
+
+def test_short_curves_give_the_same_bits_alone_in_a_batch_and_on_a_mapper(field_set):
+    """Finding 5: padding to the longest curve of a part changed the einsum sums."""
+    curves, _, _ = field_set
+    short = _short_curves(field_set)
+    kw = dict(speed_kmh=80.0, normal_load=1200.0, model="auto")
+    together = R.invert_many([*short, curves[0]], **kw)
+
+    def mapper(func, items):
+        return [func(t) for t in items]
+
+    mapped = R.invert_many([*short, curves[0]], mapper=mapper, **kw)
+    for i, c in enumerate(short):
+        alone = R.invert_many([c], **kw)[0]
+        for b in (together[i], mapped[i]):
+            assert (alone.model, alone.reason) == (b.model, b.reason)
+            assert alone.values == b.values and alone.errors == b.errors
+            assert alone.bic == b.bic or (np.isnan(alone.bic) and np.isnan(b.bic))
+
+
+def test_no_app_h_table_unless_a_curve_gets_a_maxwell_fit(field_set, monkeypatch):
+    """Finding 7: with a mapper the parent built the App. H table under auto always."""
+    curves, bulk, _ = field_set
+    eyring_only = [c for c, b in zip(curves, bulk, strict=True)
+                   if "maxwell not tried" in b.reason]
+    assert len(eyring_only) >= 4
+    calls = []
+    orig = viscoelastic._eyring_table
+    monkeypatch.setattr(viscoelastic, "_eyring_table",
+                        lambda: calls.append(1) or orig())
+
+    def mapper(func, items):
+        return [func(t) for t in items]
+
+    R.invert_many(eyring_only, speed_kmh=80.0, normal_load=1200.0, model="auto",
+                  mapper=mapper)
+    assert calls == []
+
+
+def test_parts_are_a_multiple_of_the_worker_count():
+    """Finding 7: ``max(2, K // 64)`` parts whatever the number of workers."""
+    for k, workers, want in ((10, None, 2), (10, 3, 3), (200, None, 3), (200, 2, 4),
+                             (1000, 4, 16), (1000, 6, 18), (2, 4, 2)):
+        assert I._part_count(k, workers) == want, (k, workers)
+
+
+def test_parts_on_a_mapper_with_workers_give_the_one_batch_answers(field_set):
+    curves, bulk, _ = field_set
+    tasks = []
+
+    def mapper(func, items):
+        items = list(items)
+        tasks.append(len(items))
+        return [func(t) for t in items]
+
+    mapper.workers = 3
+    parts = R.invert_many(curves, speed_kmh=80.0, normal_load=1200.0, model="auto",
+                          mapper=mapper)
+    assert tasks[0] == 3 and all(t % 3 == 0 or t < 3 for t in tasks)
+    for a, b in zip(bulk, parts, strict=True):
+        assert (a.model, a.reason, a.status) == (b.model, b.reason, b.status)
+        assert a.values == b.values and a.errors == b.errors
+
+
+def test_a_curve_of_non_numbers_gives_a_none_row():
+    """Finding 8: ``prepare_curve``'s ValueError escaped from ``invert_many``."""
+    sp = np.linspace(0.3, 10.0, 50)
+    good = (sp, 0.05 * np.tanh(sp))
+    got = R.invert_many([("ab", "cd"), good], speed_kmh=80.0, normal_load=1200.0,
+                        model="bl")
+    assert got[0].model == "none" and "curve not readable" in got[0].message
+    assert got[1].model == "bl"
+
+
+def test_a_singular_bl_batch_is_fitted_curve_by_curve(monkeypatch):
+    """Finding 2, BL side: ``lsq.batched_least_squares`` raises on a singular matrix;
+    the batch is then fitted curve by curve, the curve that raises alone gets none.
+    """
+    sp = np.linspace(0.3, 10.0, 200)
+    curves = [(sp, a * np.tanh(sp / b)) for a, b in ((0.05, 1.0), (1.2, 2.0), (0.2, 0.5))]
+    plain = R.invert_many(curves, speed_kmh=80.0, normal_load=1200.0, model="bl")
+    orig = I.batched_least_squares
+
+    def raising(fun, x0, lower, upper, **kw):
+        if np.any(x0[:, 0] > 1.0):  # the 1.2 plateau: as if its matrix were singular
+            raise np.linalg.LinAlgError("Singular matrix")
+        return orig(fun, x0, lower, upper, **kw)
+
+    monkeypatch.setattr(I, "batched_least_squares", raising)
+    got = R.invert_many(curves, speed_kmh=80.0, normal_load=1200.0, model="bl")
+    assert got[1].model == "none" and "bl fit failed" in got[1].reason
+    for i in (0, 2):
+        assert got[i].model == "bl" and got[i].values == plain[i].values
+        assert got[i].errors == plain[i].errors

@@ -8,6 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from trispec.pipeline import rheology as R
+from trispec.pipeline.rheology import invert as invert_module
 from trispec.cli.invert import invert, read_curve_tsv
 from trispec.reports.curves import write_curve_tsv
 from trispec.simulator.rheology_layers import RheologyCurveClass, cof_for_class, rheology_cof
@@ -139,7 +140,9 @@ def test_per_curve_fits_on_a_process_pool_equal_the_serial_ones(tmp_path):
 
         pooled = R.rheology_stage(tmp_path, df, lambda cid: curves[cid], None, mapper=mapper,
                                   **kw)
-    assert calls == [2]  # the representative and the three valid low curves, in two parts
+    # the representative and the three valid low curves in two parts, then the Maxwell-Eyring
+    # fit of the one curve the screen sends there (the representative: Eyring at a bound)
+    assert calls == [2, 1]
     pd.testing.assert_frame_equal(serial, pooled)
 
 
@@ -294,3 +297,28 @@ def test_a_failing_worker_pool_falls_back_to_serial_fits(tmp_path, monkeypatch):
     assert (back["kind"] == "curve").sum() == 5 and (back["kind"] == "class").sum() == 1
     low = back[(back["kind"] == "curve") & (back["model"] != "none")]
     np.testing.assert_allclose(low["eyring_stress_pa"], 12e6, rtol=0.10)
+
+
+def test_loads_below_the_minimum_give_a_none_row_naming_the_load(tmp_path):
+    """Finding 3: 0 < F_N < 0.05 N rounded to a 0 N contact and the stage raised."""
+    cv = {"a": cycle(LOW_LAYER, 80.0, seed=1), "b": cycle(LOW_LAYER, 80.0, seed=2)}
+    df = pd.DataFrame({"curve_id": ["a", "b"], "valid": "true", "friction_class": "low",
+                       "train_speed_kmh": 80.0, "normal_force_n": [1200.0, 0.04]})
+    tab = R.rheology_table(df, cv.get, representative_fits=pd.DataFrame())
+    rows = tab.set_index("curve_id")
+    assert rows.loc["a", "model"] == "eyring"
+    assert rows.loc["b", "model"] == "none" and "0.04 N" in rows.loc["b", "reason"]
+    with pytest.raises(R.RheologyError, match="0.04 N"):
+        invert_module.contacts_for_loads(None, [1200.0, 0.04])
+    path = tmp_path / "0001.tsv"
+    write_curve_tsv(path, *cv["a"])
+    run = CliRunner().invoke(invert, [str(path), "--normal-load", "0.04", "--speed-kmh", "80"])
+    assert run.exit_code == 2 and "0.04 N" in run.output and "np.float64" not in run.output
+
+
+def test_a_loader_of_non_numbers_gives_a_none_row():
+    """Finding 8: the stage guarded the loader call, not the curve it returned."""
+    df = pd.DataFrame({"curve_id": ["a"], "valid": "true", "friction_class": "low",
+                       "train_speed_kmh": 80.0, "normal_force_n": 1200.0})
+    tab = R.rheology_table(df, lambda c: ("ab", "cd"), representative_fits=pd.DataFrame())
+    assert list(tab["model"]) == ["none"] and "curve not readable" in tab["message"].iloc[0]

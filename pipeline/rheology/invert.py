@@ -19,10 +19,15 @@ step, the Jacobian implicit and in closed form, :func:`batch.levenberg_marquardt
 per iteration one fixed-point solve and no further one for the Jacobian.
 Maxwell-Eyring is fitted only for the curves that can identify ``G'``
 (:func:`maxwell_screen`), with the App. H field tabulated (:data:`MAXWELL_METHOD`).
-With a ``mapper`` the curves are cut into parts inverted as parallel tasks (a curve's
-answer does not depend on its batch).  The per-curve path (:func:`invert_curve`:
-scipy per curve and model, forward-difference Jacobians) is the reference the tests
-hold the batches to.
+With a ``mapper`` the curves are cut into parts inverted as parallel tasks, the
+Maxwell-Eyring fits in a second map with the App. H table built only then (a curve's
+answer does not depend on its batch: every batch is padded to one width,
+:data:`PAD_POINTS`).  A curve that cannot be inverted (a load below
+:data:`MIN_NORMAL_LOAD_N`, fewer distinct slip bins than the model needs,
+:func:`bins_needed`, a fit the model refuses, a singular Levenberg-Marquardt step)
+gets ``model = none`` or a refused step, never an exception for its batch.  The
+per-curve path (:func:`invert_curve`: scipy per curve and model, forward-difference
+Jacobians) is the reference the tests hold the batches to.
 """
 
 from __future__ import annotations
@@ -124,6 +129,81 @@ MAXWELL_METHOD = "table"
 (``model.viscoelastic.eyring_ellipse_friction_table``, within 2e-4 of it)."""
 
 _BATCHED = "batched Levenberg-Marquardt"
+
+MIN_BINS_EXTRA = 2
+"""Bins a fit needs beyond its ``p`` parameters: a curve with fewer than ``p + 2``
+distinct slip bins gets no fit of that model.  ``p`` bins determine the parameters
+exactly (the residual vanishes, so do the standard errors), one more gives the
+residual variance behind every standard error, and one more a finite AICc
+(``n - p - 1 > 0``, :func:`~.select.aicc`)."""
+
+MIN_NORMAL_LOAD_N = 10.0
+"""Smallest normal load inverted [N]: the contacts are made to 0.1 N
+(:func:`contacts_for_loads`), which moves a load of 10 N by at most 0.5 %; no
+measuring wheel runs below it (nominal 1.2 kN).  A smaller load gets a ``model =
+none`` row naming it (it used to round to a 0 N contact and raise for every curve)."""
+
+PAD_POINTS = 60
+"""Width [bins] every batch of per-curve problems is padded to (at least; the default
+``max_points`` of :func:`invert_many`, which passes its own): with one width for
+every part, a curve's sums over its bins (the ``einsum`` of the normal matrices and
+covariances, the costs) are the same bits whatever the other curves of its part, so
+the answers do not depend on how the curves are dealt to workers."""
+
+
+def _parameter_count(model, heating=True):
+    """Fitted parameters of ``model`` (``bl`` 2, ``eyring`` 2 + heating, ``maxwell`` one more)."""
+    return {"bl": 2, "eyring": 2 + heating, "maxwell": 3 + heating}[model]
+
+
+def bins_needed(model, heating=True) -> int:
+    """Distinct slip bins a curve needs for ``model`` (:data:`MIN_BINS_EXTRA`).
+
+    ``auto`` needs those of its cheapest model (BL); ``maxwell`` those of the
+    Maxwell-Eyring fit (its Eyring start needs fewer).
+    """
+    if model == "auto":
+        return _parameter_count("bl") + MIN_BINS_EXTRA
+    return _parameter_count(model, heating) + MIN_BINS_EXTRA
+
+
+def _few_bins_reason(n) -> str:
+    return f"only {n} distinct slip bin{'' if n == 1 else 's'}"
+
+
+def _few_bins_message(n, model, heating=True) -> str:
+    p = _parameter_count("bl" if model == "auto" else model, heating)
+    what = {"auto": "a BL fit (the cheapest model)", "bl": "a BL fit",
+            "eyring": "an Eyring fit", "maxwell": "a Maxwell-Eyring fit"}[model]
+    return (
+        f"{_few_bins_reason(n)}: {what} of {p} parameters needs at least "
+        f"{p + MIN_BINS_EXTRA} (one residual degree of freedom for the standard errors, "
+        "one more for AICc)"
+    )
+
+
+def _few_bins_fit(curve, model, heating=True) -> InversionResult:
+    """The failed fit of ``model`` on a curve with too few bins (no fit was run)."""
+    n = int(curve.slip_pct.size)
+    return InversionResult(model=model, rheology=None, n_points=n,
+                           message=_few_bins_message(n, model, heating))
+
+
+def _few_bins_none(curve, model, heating=True) -> InversionResult:
+    """The ``model = none`` answer for a curve with too few bins for ``model``."""
+    n = int(curve.slip_pct.size)
+    return InversionResult(model="none", rheology=None, n_points=n,
+                           reason=_few_bins_reason(n),
+                           message=_few_bins_message(n, model, heating))
+
+
+def _no_fit_is_none(r: InversionResult) -> InversionResult:
+    """An answer without a fitted rheology is ``model = none`` (the reason says why)."""
+    if r.rheology is None and r.model != "none":
+        if r.reason in ("", "requested"):
+            r.reason = f"{r.model} fit failed"
+        r.model = "none"
+    return r
 
 
 def _bounds(names):
@@ -319,6 +399,8 @@ def fit_bl(curve: PreparedCurve) -> InversionResult:
     fitted, its error propagated).
     """
     x, y, w = curve.slip_pct, curve.cof, curve.weight
+    if x.size < bins_needed("bl"):
+        return _few_bins_fit(curve, "bl")
     lower, upper = _bounds(BL_NAMES)
     # start: plateau from the top points, S_ep from the point at half of it
     x0 = bl_start(curve)
@@ -370,6 +452,9 @@ def fit_eyring(
         ``inlet_temperature_c`` (fixed).
     """
     x, y, w = curve.slip_pct, curve.cof, curve.weight
+    which = "maxwell" if shear_modulus else "eyring"
+    if x.size < bins_needed(which, heating):
+        return _few_bins_fit(curve, which, heating)
     tangent, tau0, z0 = eyring_start(curve, speed_kmh, contact, viscosity)
     tau0_t, z0_t = tau0, z0
     if start is not None and start.model != "bl":
@@ -482,7 +567,9 @@ def invert_curve(
     -------
     InversionResult
         With ``reason`` saying why the model was chosen and ``alternatives`` the
-        ``(rms, bic)`` of the other fits.
+        ``(rms, bic)`` of the other fits; ``model = none`` (the reason says why) where
+        no fit could be made: a failed fit, or a curve binned to fewer distinct slips
+        than the model needs (:func:`bins_needed`: "only N distinct slip bins").
     """
     _check_model(model)
     if contact is None:
@@ -490,21 +577,23 @@ def invert_curve(
     curve = prepare_curve(
         slip_pct, cof, side=side, min_slip_pct=min_slip_pct, max_points=max_points
     )
+    if curve.slip_pct.size < bins_needed(model, heating):
+        return _few_bins_none(curve, model, heating)
     kw = dict(viscosity=viscosity, inlet_temperature=inlet_temperature, heating=heating)
     if model == "bl":
         r = fit_bl(curve)
         r.reason = "requested"
-        return r
+        return _no_fit_is_none(r)
     if model == "eyring":
         r = fit_eyring(curve, speed_kmh, contact, **kw)
         r.reason = "requested"
-        return r
+        return _no_fit_is_none(r)
     if model == "maxwell":
         e = fit_eyring(curve, speed_kmh, contact, **kw)
         r = fit_eyring(curve, speed_kmh, contact, shear_modulus=True, start=e.rheology, **kw)
         shear_modulus_profile(r, e)
         r.reason = "requested"
-        return r
+        return _no_fit_is_none(r)
     fits = {"bl": fit_bl(curve)}
     fits["eyring"] = fit_eyring(curve, speed_kmh, contact, **kw)
     kw.pop("heating")
@@ -514,7 +603,7 @@ def invert_curve(
         if heating
         else None
     )
-    return auto_choice(
+    return _no_fit_is_none(auto_choice(
         curve,
         fits,
         lambda: fit_eyring(
@@ -522,15 +611,17 @@ def invert_curve(
             heating=heating, **kw
         ),
         screen,
-    )
+    ))
 
 
 # --------------------------------------------------------------------------- batches
 
 
-def _pad(curves):
-    """Stack prepared curves (padding repeats the last bin with weight 0)."""
-    n = max(c.slip_pct.size for c in curves)
+def _pad(curves, width=PAD_POINTS):
+    """Stack prepared curves to ``max(width, longest)`` bins (padding repeats the last
+    bin with weight 0; :data:`PAD_POINTS` says why one width).
+    """
+    n = max(width, *(c.slip_pct.size for c in curves))
     k = len(curves)
     x, y, w = np.empty((k, n)), np.empty((k, n)), np.zeros((k, n))
     for i, c in enumerate(curves):  # one copy per curve, no per-point work
@@ -540,26 +631,81 @@ def _pad(curves):
     return x, y, w
 
 
+def _covariances(jac, res, w_mask):
+    """``lsq.batched_covariances`` of the problems with a finite residual and Jacobian.
+
+    The others (a curve the model refused) get NaN: their NaN Jacobian would stop the
+    SVD of the whole batch.  Per problem the same arithmetic as the whole batch.
+    """
+    fin = np.isfinite(res).all(axis=1) & np.isfinite(jac).all(axis=(1, 2))
+    p = jac.shape[-1]
+    cov = np.full((jac.shape[0], p, p), np.nan)
+    if fin.any():
+        cov[fin] = batched_covariances(jac[fin], res[fin], w_mask[fin])
+    return cov
+
+
+def _split_by_bins(curves, model):
+    """Indices of the curves with enough bins for ``model`` (:func:`bins_needed`)."""
+    need = bins_needed(model)
+    return [i for i, c in enumerate(curves) if c.slip_pct.size >= need]
+
+
+def _fit_where_enough_bins(curves, model, fit):
+    """``fit(indices)`` on the curves with enough bins, the failed fit on the others;
+    ``None`` when every curve has enough (the caller fits all).
+    """
+    use = _split_by_bins(curves, model)
+    if len(use) == len(curves):
+        return None
+    out = [_few_bins_fit(c, model) for c in curves]
+    if use:
+        for i, r in zip(use, fit(use), strict=True):
+            out[i] = r
+    return out
+
+
 def _batch_solution(xb, cov, r, conv, i, m, message=_BATCHED):
     return LsqSolution(
         x=xb[i], covariance=cov[i], residual=r[i, :m], converged=bool(conv[i]), message=message
     )
 
 
-def fit_bl_batch(curves) -> list:
-    """:func:`fit_bl` for many prepared curves in one batched Levenberg-Marquardt."""
-    x, y, w = _pad(curves)
+def fit_bl_batch(curves, *, width=PAD_POINTS) -> list:
+    """:func:`fit_bl` for many prepared curves in one batched Levenberg-Marquardt.
+
+    ``width``: bins the batch is padded to (:data:`PAD_POINTS`).  A curve with fewer
+    bins than BL needs (:func:`bins_needed`) gets a failed fit; so does a curve whose
+    fit ``lsq.batched_least_squares`` cannot solve (a singular normal matrix raises
+    there: the batch is then fitted curve by curve, each alone as in the batch).
+    """
+    few = _fit_where_enough_bins(
+        curves, "bl", lambda use: fit_bl_batch([curves[i] for i in use], width=width))
+    if few is not None:
+        return few
+    x, y, w = _pad(curves, width)
     lower, upper = _bounds(BL_NAMES)
     x0 = np.array([bl_start(c) for c in curves])
 
     def resid(p, idx):
         return w[idx] * (bl_cof(x[idx], p[:, :1], np.exp(p[:, 1:2])) - y[idx])
 
-    xb, j, r, conv = batched_least_squares(resid, x0, lower, upper)
-    cov = batched_covariances(j, r, w > 0)
+    try:
+        xb, j, r, conv = batched_least_squares(resid, x0, lower, upper)
+    except np.linalg.LinAlgError:
+        if len(curves) == 1:
+            return [InversionResult(model="bl", rheology=None,
+                                    n_points=int(curves[0].slip_pct.size),
+                                    message="fit failed: singular normal matrix")]
+        return [fit_bl_batch([c], width=width)[0] for c in curves]
+    cov = _covariances(j, r, w > 0)
     out = []
     for i, c in enumerate(curves):
         m = c.slip_pct.size
+        if not (np.all(np.isfinite(r[i, :m])) and np.isfinite(cov[i]).all()):
+            out.append(InversionResult(model="bl", rheology=None, n_points=int(m),
+                                       message="fit failed: the BL model refused the start"))
+            continue
         out.append(_bl_result(_batch_solution(xb, cov, r, conv, i, m), w[i, :m]))
     return out
 
@@ -595,17 +741,25 @@ def fit_eyring_batch(
     fixed point (``batch.levenberg_marquardt``), so the cost per iteration is one
     fixed-point solve and four friction evaluations of one long vectorised curve.
     """
-    return _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature)[0]
+    return _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature)
 
 
-def _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature):
-    """:func:`fit_eyring_batch`, with its Jacobian, residuals and model batch.
+def _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature,
+                  width=PAD_POINTS):
+    """:func:`fit_eyring_batch` on a batch padded to ``width`` bins.
 
-    Returns ``(results, jac (K, n, 3), residual (K, n), FullFilmBatch)``.
+    A curve with too few bins (:func:`bins_needed`) is not fitted, one the model
+    refuses at its start gets a failed fit ("fit failed"); the covariances are those
+    of the other curves only (:func:`_covariances`).
     """
     k = len(curves)
-    x, y, w = _pad(curves)
     v = np.asarray(speed_kmh, float).reshape(k)
+    few = _fit_where_enough_bins(curves, "eyring", lambda use: _eyring_batch(
+        [curves[i] for i in use], v[use], [contacts[i] for i in use], viscosity,
+        inlet_temperature, width))
+    if few is not None:
+        return few
+    x, y, w = _pad(curves, width)
     lower, upper = _bounds(EYRING_NAMES)
     starts, tangents = [], []
     for c, vi, ci in zip(curves, v, contacts, strict=True):
@@ -615,13 +769,14 @@ def _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature):
     model = FullFilmBatch(x, y, w, v, contacts, viscosity=viscosity,
                           inlet_temperature=inlet_temperature, maxwell=False)
     xb, j, r, conv = levenberg_marquardt(model, np.array(starts), lower, upper)
-    cov = batched_covariances(j, r, w > 0)
+    cov = _covariances(j, r, w > 0)
     out = []
     for i, c in enumerate(curves):
         m = c.slip_pct.size
-        if not np.all(np.isfinite(r[i, :m])):
-            out.append(InversionResult(model="eyring", rheology=None, message="fit failed",
-                                       n_points=int(m)))
+        if not (np.all(np.isfinite(r[i, :m])) and np.isfinite(cov[i]).all()):
+            out.append(InversionResult(
+                model="eyring", rheology=None, n_points=int(m),
+                message=f"fit failed: the Eyring model refused the start {starts[i]}"))
             continue
         out.append(
             _ehl_result(
@@ -634,7 +789,7 @@ def _eyring_batch(curves, speed_kmh, contacts, viscosity, inlet_temperature):
                 tangent=tangents[i],
             )
         )
-    return out, j, r, model
+    return out
 
 
 def _maxwell_starts(curve, speed_kmh, contact, viscosity, eyring):
@@ -672,6 +827,7 @@ def fit_maxwell_batch(
     *,
     viscosity=DEFAULT_VISCOSITY,
     inlet_temperature=DEFAULT_INLET_TEMPERATURE,
+    width=PAD_POINTS,
 ) -> list:
     """:func:`fit_eyring` with ``shear_modulus=True`` for many curves at once.
 
@@ -686,10 +842,14 @@ def fit_maxwell_batch(
         The Eyring fits of the curves: the warm start (else the tangent method).
     viscosity, inlet_temperature : float
         As :func:`fit_eyring`.
+    width : int
+        Bins the batch is padded to (:data:`PAD_POINTS`).
 
     Returns
     -------
     list of InversionResult
+        A failed fit for a curve with too few bins (:func:`bins_needed`) or that the
+        model refuses at every start.
 
     Notes
     -----
@@ -705,7 +865,13 @@ def fit_maxwell_batch(
     k = len(curves)
     if k == 0:
         return []
-    x, y, w = _pad(curves)
+    few = _fit_where_enough_bins(curves, "maxwell", lambda use: fit_maxwell_batch(
+        [curves[i] for i in use], np.asarray(speed_kmh, float).reshape(k)[use],
+        [contacts[i] for i in use], None if eyring is None else [eyring[i] for i in use],
+        viscosity=viscosity, inlet_temperature=inlet_temperature, width=width))
+    if few is not None:
+        return few
+    x, y, w = _pad(curves, width)
     v = np.asarray(speed_kmh, float).reshape(k, 1)
     starts, tangents, g_app = [], [], []
     for i, c in enumerate(curves):
@@ -750,13 +916,14 @@ def fit_maxwell_batch(
     ok = tried & np.isfinite(r).all(axis=1)
     cost = np.where(ok, np.nansum(r**2, axis=1), np.inf).reshape(k, 3)
     best = 3 * np.arange(k) + np.argmin(cost, axis=1)
-    cov = batched_covariances(j[best], r[best], w > 0)
+    cov = _covariances(j[best], r[best], w > 0)
     out = []
     for i, c in enumerate(curves):
         m = c.slip_pct.size
-        if not np.isfinite(cost[i].min()):
+        if not (np.isfinite(cost[i].min()) and np.isfinite(cov[i]).all()):
             out.append(InversionResult(
-                model="maxwell", rheology=None, message="fit failed", n_points=int(m)
+                model="maxwell", rheology=None, n_points=int(m),
+                message="fit failed: the Maxwell-Eyring model refused every start",
             ))
             continue
         sol = LsqSolution(
@@ -782,7 +949,7 @@ SCREEN_Z = 1.6448536269514722
 
 
 def maxwell_screen(curves, speed_kmh, contacts, eyring, *, viscosity=DEFAULT_VISCOSITY,
-                   inlet_temperature=DEFAULT_INLET_TEMPERATURE):
+                   inlet_temperature=DEFAULT_INLET_TEMPERATURE, width=PAD_POINTS):
     """Which curves can identify ``G'``: the score test at the Eyring limit, batched.
 
     Parameters
@@ -794,6 +961,8 @@ def maxwell_screen(curves, speed_kmh, contacts, eyring, *, viscosity=DEFAULT_VIS
     eyring : list of InversionResult
         Their Eyring fits.
     viscosity, inlet_temperature : float
+    width : int
+        Bins the batch is padded to (:data:`PAD_POINTS`).
 
     Returns
     -------
@@ -828,7 +997,7 @@ def maxwell_screen(curves, speed_kmh, contacts, eyring, *, viscosity=DEFAULT_VIS
     if not good:
         return out
     sub = [curves[i] for i in good]
-    x, y, w = _pad(sub)
+    x, y, w = _pad(sub, width)
     v = np.asarray(speed_kmh, float).reshape(-1)[good]
     sub_contacts = [contacts[i] for i in good]
     p = np.array([[math.log(eyring[i].rheology.eyring_stress),
@@ -887,6 +1056,7 @@ def invert_many(
     min_slip_pct=MIN_SLIP_PCT,
     max_points=60,
     mapper=None,
+    workers=None,
 ) -> list:
     """Invert many curves; one :class:`InversionResult` per curve, in order.
 
@@ -906,12 +1076,21 @@ def invert_many(
         parts (:data:`BULK_PART_CURVES`), each inverted whole (all fits and the
         model choice) as one task on other processes or machines; the answers are
         those of one batch.  ``func`` is a module-level function and the tasks
-        pickle.
+        pickle.  The Maxwell-Eyring fits (where asked for or where ``auto``'s screen
+        wants them) are a second map, with the App. H table built here only then.
+    workers : int, optional
+        Processes or cluster workers behind ``mapper`` (default its ``workers``
+        attribute, if any): the number of parts is rounded up to a multiple of it
+        (:func:`_part_count`).
 
     Returns
     -------
     list of InversionResult
-        Curves that cannot be prepared get ``model = "none"`` and the reason.
+        Curves that cannot be inverted get ``model = "none"`` and the reason: no
+        positive speed or load, a load below :data:`MIN_NORMAL_LOAD_N`, a curve that
+        is not numbers ("curve not readable") or has too few usable points, fewer
+        distinct slip bins than the model needs (:func:`bins_needed`), a fit the
+        model refused.
 
     Notes
     -----
@@ -927,11 +1106,12 @@ def invert_many(
         curves, speed_kmh=speed_kmh, normal_load=normal_load, model=model,
         calibration=calibration, viscosity=viscosity, inlet_temperature=inlet_temperature,
         side=side, min_slip_pct=min_slip_pct, max_points=max_points, mapper=mapper,
+        workers=workers,
     )[0]
 
 
 def _invert_many(curves, *, speed_kmh, normal_load, model, calibration, viscosity,
-                 inlet_temperature, side, min_slip_pct, max_points, mapper):
+                 inlet_temperature, side, min_slip_pct, max_points, mapper, workers=None):
     """:func:`invert_many`, and the detail of every inverted curve.
 
     Returns ``(results, {i: (prepared curve, contact, BL fit, Eyring fit)})``.
@@ -952,21 +1132,40 @@ def _invert_many(curves, *, speed_kmh, normal_load, model, calibration, viscosit
                 message=f"speed {vi} km/h / load {fi} N not positive",
             )
             continue
-        try:
-            prepared.append(
-                prepare_curve(sp, f, side=side, min_slip_pct=min_slip_pct, max_points=max_points)
+        if fi < MIN_NORMAL_LOAD_N:
+            out[i] = InversionResult(
+                model="none",
+                rheology=None,
+                reason=f"normal load {fi:g} N below {MIN_NORMAL_LOAD_N:g} N",
+                message=_small_load_message(fi),
             )
+            continue
+        try:
+            c = prepare_curve(sp, f, side=side, min_slip_pct=min_slip_pct,
+                              max_points=max_points)
         except RheologyError as exc:
             out[i] = InversionResult(
                 model="none", rheology=None, message=str(exc), reason="not invertible"
             )
             continue
+        except (ValueError, TypeError) as exc:  # not numbers
+            out[i] = InversionResult(
+                model="none", rheology=None, message=f"curve not readable: {exc}",
+                reason="not invertible",
+            )
+            continue
+        if c.slip_pct.size < bins_needed(model):
+            out[i] = _few_bins_none(c, model)
+            continue
+        prepared.append(c)
         keep.append(i)
     if not keep:
         return out, {}
     contacts = contacts_for_loads(calibration, fn[keep])
     kw = dict(viscosity=viscosity, inlet_temperature=inlet_temperature)
-    results, bl, ey = _invert_prepared(model, prepared, v[keep], contacts, kw, mapper)
+    results, bl, ey = _invert_prepared(model, prepared, v[keep], contacts, kw, mapper,
+                                       width=max(int(max_points), PAD_POINTS),
+                                       workers=workers)
     detail = {}
     for j, (i, r) in enumerate(zip(keep, results, strict=True)):
         out[i] = r
@@ -982,15 +1181,25 @@ def contacts_for_loads(calibration, loads) -> list:
     calibration : Calibration or MeasuringWheel, optional
         As :func:`~trispec.model.layer.measuring_contact`.
     loads : array_like
-        ``F_N`` per curve [N], > 0.
+        ``F_N`` per curve [N], at least :data:`MIN_NORMAL_LOAD_N`.
 
     Returns
     -------
     list of MeasuringContact
         ``measuring_contact(calibration).with_load(round(F_N, 1))`` per load (the Hertz
         solve vectorised over the distinct loads, ``MeasuringContact.with_loads``).
+
+    Raises
+    ------
+    RheologyError
+        For a load below :data:`MIN_NORMAL_LOAD_N` (naming it; rounded it could be a
+        0 N contact).
     """
-    keys = [round(float(f), 1) for f in np.asarray(loads, float).reshape(-1)]
+    f = np.asarray(loads, float).reshape(-1)
+    small = ~(f >= MIN_NORMAL_LOAD_N)
+    if small.any():
+        raise RheologyError(_small_load_message(float(f[small][0])))
+    keys = [round(float(q), 1) for q in f]
     if not keys:
         return []
     base = measuring_contact(calibration, TRISPEC_WHEEL.normal_load)
@@ -999,14 +1208,40 @@ def contacts_for_loads(calibration, loads) -> list:
     return [made[key] for key in keys]
 
 
+def _small_load_message(fi) -> str:
+    return (
+        f"normal load {fi:g} N is below the {MIN_NORMAL_LOAD_N:g} N the inversion accepts "
+        "(the contacts are made to 0.1 N; the measuring wheel runs at about "
+        f"{TRISPEC_WHEEL.normal_load:g} N)"
+    )
+
+
 BULK_PART_CURVES = 64
 """Curves per part when :func:`invert_many` is given a ``mapper``: ``max(2, K // 64)``
-parts, each one batched task (curves dealt round-robin, so that every part has its
-share of Maxwell-Eyring curves); a part keeps enough curves for the vectorised
-evaluations to outweigh their per-call cost."""
+parts (rounded up to a multiple of the workers where their number is known,
+:func:`_part_count`), each one batched task (curves dealt round-robin); a part keeps
+enough curves for the vectorised evaluations to outweigh their per-call cost."""
 
 
-def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None):
+def _part_count(k, workers=None) -> int:
+    """Parts of ``k`` curves: ``max(2, k // BULK_PART_CURVES)``, rounded up to a
+    multiple of ``workers`` (so that no worker idles through the last round), at most
+    ``k``.
+    """
+    m = max(2, k // BULK_PART_CURVES)
+    if workers is not None and int(workers) > 1:
+        w = int(workers)
+        m = w * -(-m // w)
+    return max(1, min(k, m))
+
+
+def _deal(k, m):
+    """``m`` parts of ``range(k)``, dealt round-robin."""
+    return [np.arange(i, k, m) for i in range(m)]
+
+
+def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None, *,
+                     width=PAD_POINTS, workers=None):
     """:func:`invert_many` on prepared curves: results, and the BL and Eyring fits.
 
     Returns
@@ -1017,72 +1252,128 @@ def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None):
 
     Notes
     -----
-    Without ``mapper`` one batch (:func:`_invert_part`); with one, the curves are dealt
-    into parts (:data:`BULK_PART_CURVES`) mapped as tasks.  The batched fits treat every
-    curve as its own problem (its own damping, steps and stopping; the forward model
-    acts point by point), so a curve's answer does not depend on the other curves of
-    its batch: the parts give what one batch gives.
+    Without ``mapper`` one batch (:func:`_invert_part`).  With one, two maps: the
+    curves dealt into parts (:func:`_part_count`) for BL, Eyring and the screen
+    (:func:`_fit_part`), then the curves that get a Maxwell-Eyring fit dealt into
+    parts of their own (:func:`_maxwell_part`), with the App. H table built here and
+    shipped with those tasks only (so that no worker builds its own, and none is built
+    when no curve needs it); the model choice is made here.  The batched fits treat
+    every curve as its own problem (its own damping, steps and stopping; the forward
+    model acts point by point) padded to one ``width`` (:data:`PAD_POINTS`), so a
+    curve's answer does not depend on the other curves of its batch: the parts give
+    the bits one batch gives.
     """
     k = len(prepared)
     v = np.asarray(speed_kmh, float).reshape(k)
     if mapper is None or k < 2:
-        return _invert_part((model, prepared, v, contacts, kw))
-    m = min(k, max(2, k // BULK_PART_CURVES))
-    parts = [np.arange(i, k, m) for i in range(m)]
-    # the tabulated App. H field, built once here and shipped with the tasks
-    table = viscoelastic._eyring_table() if model in ("auto", "maxwell") else None
+        return _invert_part((model, prepared, v, contacts, kw, width))
+    if workers is None:
+        workers = getattr(mapper, "workers", None)
+    parts = _deal(k, _part_count(k, workers))
     tasks = [
-        (model, [prepared[j] for j in ix], v[ix], [contacts[j] for j in ix], kw, table)
+        (model, [prepared[j] for j in ix], v[ix], [contacts[j] for j in ix], kw, width)
         for ix in parts
     ]
-    done = list(mapper(_invert_part, tasks))
-    out = ([None] * k, [None] * k, [None] * k)
-    for ix, res in zip(parts, done, strict=True):
-        for lst, got in zip(out, res, strict=True):
-            for j, r in zip(ix, got, strict=True):
+    bl, ey, screens = [None] * k, [None] * k, [None] * k
+    for ix, got in zip(parts, mapper(_fit_part, tasks), strict=True):
+        for lst, res in zip((bl, ey, screens), got, strict=True):
+            for j, r in zip(ix, res, strict=True):
                 lst[j] = r
-    return out
+    try_mx = _maxwell_wanted(model, k, screens)
+    mx = [None] * k
+    if try_mx:
+        ids = np.array(try_mx)
+        table = viscoelastic._eyring_table()  # once, here, and only when needed
+        mparts = [ids[ix] for ix in _deal(ids.size, _part_count(ids.size, workers))]
+        tasks = [
+            ([prepared[j] for j in ix], v[ix], [contacts[j] for j in ix],
+             [ey[j] for j in ix], kw, width, table)
+            for ix in mparts
+        ]
+        for ix, got in zip(mparts, mapper(_maxwell_part, tasks), strict=True):
+            for j, r in zip(ix, got, strict=True):
+                mx[j] = r
+    results = [
+        _finish_one((model, prepared[j], float(v[j]), contacts[j], bl[j], ey[j], kw, mx[j],
+                     screens[j]))
+        for j in range(k)
+    ]
+    return results, bl, ey
 
 
-def _invert_part(task):
-    """One batch of :func:`invert_many` (a module-level function, mapped over processes
-    or a dask cluster): BL, Eyring, the screen, Maxwell-Eyring, the model choice.
-
-    ``task = (model, prepared curves, speeds, contacts, kw[, App. H table])``; returns
-    ``(results, bl fits, eyring fits)``, one per curve.
+def _maxwell_wanted(model, n, screens) -> list:
+    """Curves that get a Maxwell-Eyring fit: all under ``maxwell``; under ``auto``
+    those the screen lets identify ``G'``.
     """
-    model, prepared, vk, contacts, kw, *table = task
-    if table:
-        viscoelastic._install_eyring_table(table[0])
+    if model == "maxwell":
+        return list(range(n))
+    if model == "auto":
+        return [j for j in range(n) if screens[j][0]]
+    return []
+
+
+def _fit_part(task):
+    """BL, Eyring and the screen of one part (a module-level function, mapped over
+    processes or a dask cluster).
+
+    ``task = (model, prepared curves, speeds, contacts, kw, width)``; returns
+    ``(bl fits, eyring fits, screens)``, one per curve (``None`` where not made).
+    """
+    model, prepared, vk, contacts, kw, width = task
     n = len(prepared)
     vk = np.asarray(vk, float)
-    bl = fit_bl_batch(prepared) if model in ("auto", "bl") else [None] * n
+    bl = fit_bl_batch(prepared, width=width) if model in ("auto", "bl") else [None] * n
     ey = (
-        _eyring_batch(prepared, vk, contacts, kw["viscosity"], kw["inlet_temperature"])[0]
+        _eyring_batch(prepared, vk, contacts, kw["viscosity"], kw["inlet_temperature"], width)
         if model in ("auto", "eyring", "maxwell")
         else [None] * n
     )
+    screens = (
+        maxwell_screen(prepared, vk, contacts, ey, width=width, **kw)
+        if model == "auto"
+        else [None] * n
+    )
+    return bl, ey, screens
+
+
+def _maxwell_part(task):
+    """The Maxwell-Eyring fits of one part (mapped as :func:`_fit_part`): one batch,
+    warm-started from the Eyring fits, with the profile check of ``G'``.
+
+    ``task = (prepared curves, speeds, contacts, eyring fits, kw, width[, App. H
+    table])``; returns the fits, one per curve.
+    """
+    prepared, vk, contacts, ey, kw, width, *table = task
+    if table:
+        viscoelastic._install_eyring_table(table[0])
+    fitted = fit_maxwell_batch(prepared, np.asarray(vk, float), contacts, ey, width=width,
+                               **kw)
+    for r, e in zip(fitted, ey, strict=True):
+        shear_modulus_profile(r, e)
+    return fitted
+
+
+def _invert_part(task):
+    """One batch of :func:`invert_many` in this process: BL, Eyring, the screen,
+    Maxwell-Eyring, the model choice.
+
+    ``task = (model, prepared curves, speeds, contacts, kw[, width])``; returns
+    ``(results, bl fits, eyring fits)``, one per curve.
+    """
+    model, prepared, vk, contacts, kw, *rest = task
+    width = rest[0] if rest else PAD_POINTS
+    n = len(prepared)
+    vk = np.asarray(vk, float)
+    bl, ey, screens = _fit_part((model, prepared, vk, contacts, kw, width))
     # Maxwell-Eyring: asked for, or (auto) where the curve can identify G';
     # one batch, warm-started from the Eyring fits
-    screens = [None] * n
-    if model == "maxwell":
-        try_mx = list(range(n))
-    elif model == "auto":
-        screens = maxwell_screen(prepared, vk, contacts, ey, **kw)
-        try_mx = [j for j in range(n) if screens[j][0]]
-    else:
-        try_mx = []
+    try_mx = _maxwell_wanted(model, n, screens)
     mx = [None] * n
     if try_mx:
-        fitted = fit_maxwell_batch(
-            [prepared[j] for j in try_mx],
-            vk[try_mx],
-            [contacts[j] for j in try_mx],
-            [ey[j] for j in try_mx],
-            **kw,
-        )
+        fitted = _maxwell_part(([prepared[j] for j in try_mx], vk[try_mx],
+                                [contacts[j] for j in try_mx], [ey[j] for j in try_mx],
+                                kw, width))
         for j, r in zip(try_mx, fitted, strict=True):
-            shear_modulus_profile(r, ey[j])
             mx[j] = r
     results = [
         _finish_one((model, prepared[j], float(vk[j]), contacts[j], bl[j], ey[j], kw, mx[j],
@@ -1115,7 +1406,15 @@ def _finish_one(task) -> InversionResult:
         r = auto_choice(c, {"bl": bl, "eyring": ey}, mx, screen)
     if model != "auto":
         r.reason = "requested"
-    return r
+    return _no_fit_is_none(r)
+
+
+def _fitted_only(fits, message, what):
+    """The fits with a rheology (the starting values of :func:`fit_class`)."""
+    got = [r for r in fits if r is not None and r.rheology is not None]
+    if not got:
+        raise RheologyError(f"{message}: no curve has a {what} fit to start from")
+    return got
 
 
 class _JointModel:
@@ -1179,7 +1478,7 @@ def fit_class(
     k = len(curves)
     if k == 0:
         raise RheologyError("fit_class needs at least one curve.")
-    x, y, w = _pad(curves)
+    x, y, w = _pad(curves, 0)  # one problem: padded to its longest curve
     keep = w.ravel() > 0
     v = np.asarray(speed_kmh, float).reshape(k, 1)
     mask = np.ones((1, int(w.size)), bool)
@@ -1198,6 +1497,7 @@ def fit_class(
     bl_each, ey_each = fits if fits is not None else (None, None)
     if bl_each is None or any(r is None or r.rheology is None for r in bl_each):
         bl_each = fit_bl_batch(curves)
+    bl_each = _fitted_only(bl_each, message, "BL")
     bl0 = np.median(
         [[r.values["f_c"], math.log(r.values["s_ep_pct"] / 100.0)] for r in bl_each],
         axis=0,
@@ -1214,6 +1514,7 @@ def fit_class(
         ey_each = fit_eyring_batch(
             curves, v[:, 0], contacts, viscosity=viscosity, inlet_temperature=inlet_temperature
         )
+    ey_each = _fitted_only(ey_each, message, "Eyring")
     ey0 = np.median(
         [
             [

@@ -131,6 +131,7 @@ def rheology_table(
     min_slip_pct: float = MIN_SLIP_PCT,
     mapper=None,
     progress: Callable[[int, int], None] | None = None,
+    workers: int | None = None,
 ) -> pd.DataFrame:
     """Invert the representative curves of every class and every valid low curve.
 
@@ -147,7 +148,12 @@ def rheology_table(
     load_curve : callable
         ``curve_id -> (slip_pct, cof)`` of a valid low curve; ``None``, or an
         ``OSError``, ``LookupError`` or ``ValueError`` (``RheologyError``), gives a
-        ``model = none`` row "curve not readable".
+        ``model = none`` row "curve not readable", and so do arrays that are not
+        numbers.  A load below
+        :data:`~trispec.pipeline.rheology.invert.MIN_NORMAL_LOAD_N`, a curve with too
+        few distinct slip bins for the model
+        (:func:`~trispec.pipeline.rheology.invert.bins_needed`) and a fit the model
+        refuses give ``model = none`` rows too, the reason saying which.
     calibration : Calibration or MeasuringWheel, optional
         Measuring wheel and rail of every curve (default: the thesis wheel); the
         load is the curve's own.
@@ -166,6 +172,10 @@ def rheology_table(
     progress : callable, optional
         ``progress(done, total)``: called with ``(0, n)`` before and ``(n, n)`` after
         the ``n`` curve inversions.
+    workers : int, optional
+        Processes or workers behind ``mapper`` (default its ``workers`` attribute, if
+        any): the parts are a multiple of it
+        (:func:`~trispec.pipeline.rheology.invert.invert_many`).
 
     Returns
     -------
@@ -245,6 +255,7 @@ def rheology_table(
             min_slip_pct=min_slip_pct,
             max_points=60,
             mapper=mapper,
+            workers=workers,
         )
         if jobs
         else ([], {})
