@@ -46,7 +46,7 @@ import numpy as np
 from .config import Config
 from .stats import classify_cof
 from .reasons import REASONS
-from .sync import SyncedRun, rd_to_wgs84, wheel_down_level
+from .sync import _INTERP_CHUNK, SyncedRun, cumsum0, rd_to_wgs84, wheel_down_level
 
 #: Order in which reasons are listed when a cycle has several (``reasons.REASONS``).
 REASON_ORDER = tuple(REASONS)
@@ -260,8 +260,8 @@ def fx_zero_drift(run: SyncedRun, pairs, wheel_down: np.ndarray, cfg: Config) ->
     """
     n = len(run)
     w = max(1, int(round(cfg.zero_window_s * cfg.fs_hz)))
-    cs = np.concatenate([[0.0], np.cumsum(np.nan_to_num(run.fx_unfiltered_n),
-                                          dtype=np.float64)])
+    fx = run.fx_unfiltered_n
+    cs = cumsum0(fx if np.isfinite(fx).all() else np.nan_to_num(fx))   # one float64 copy
     pts, vals = [], []
     for p, q in pairs:  # one per cycle
         if p is None or q is None or not np.isfinite(p.zero_out):
@@ -282,8 +282,14 @@ def fx_zero_drift(run: SyncedRun, pairs, wheel_down: np.ndarray, cfg: Config) ->
     rt, rv = rt[ok], rv[ok]
     if not len(rt):
         return np.zeros(n)
+    del cs
     order = np.argsort(rt)
-    return np.interp(np.arange(n), rt[order], rv[order])
+    rt, rv = rt[order], rv[order]
+    out = np.empty(n)
+    for a in range(0, n, _INTERP_CHUNK):   # chunks: no grid-long index temporaries
+        k = np.arange(a, min(a + _INTERP_CHUNK, n), dtype=np.float64)
+        out[a:a + len(k)] = np.interp(k, rt, rv)
+    return out
 
 
 def wheel_down_mask(run: SyncedRun, cfg: Config) -> np.ndarray:

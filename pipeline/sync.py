@@ -691,6 +691,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
                   period / 1e6, jitter / 1e3)
     override = window_s != "auto"
     res_raw = res_reg = None
+    e_raw = e_reg = segs = None
     if override:
         tb.decided_by = "override"
         w = float(window_s)
@@ -708,6 +709,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             + k // block
         _, seg = np.unique(unit, return_inverse=True)
         n_seg = int(seg.max()) + 1
+        del k, unit
         # each count unwrapped once, its residuals under both bases kept for the
         # outlier pass below (which needs them under the base chosen)
         cus = [_unwrapped_for_evidence(c) for c in counts]
@@ -748,6 +750,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             tb.units_regularised = int(sel.sum())
             tb.method = ("regularised" if sel.all() else
                          "as_written" if not sel.any() else "mixed")
+    del e_raw, e_reg, segs   # the evidence of the decision (memory: a long log's)
     tb.n_samples = len(t) + int(n_shared_stamps)
     tb.n_shared_stamps = int(n_shared_stamps)
     keep = np.ones(len(out), bool)
@@ -811,7 +814,7 @@ def _gap_mask(grid_ns: np.ndarray, stamps_ns: np.ndarray, max_gap_ns: float) -> 
     edge = np.zeros(n + 1, np.int32)
     np.add.at(edge, lo, 1)
     np.add.at(edge, hi, -1)
-    out = np.cumsum(edge[:n]) > 0
+    out = np.cumsum(edge[:n], out=edge[:n]) > 0   # in place: no grid-long int64 sums
     out[:np.searchsorted(grid_ns, stamps_ns[0], "left")] = True
     return out
 
@@ -1039,7 +1042,7 @@ def _runs_of(mask: np.ndarray, min_len: int) -> np.ndarray:
     out = np.zeros(len(mask) + 1, np.int32)
     np.add.at(out, starts[keep], 1)
     np.add.at(out, ends[keep], -1)
-    return np.cumsum(out[:-1]) > 0
+    return np.cumsum(out[:-1], out=out[:-1]) > 0   # in place: no grid-long int64 sums
 
 
 def wheel_down_level(fz_n: np.ndarray, cfg: Config) -> float:
@@ -1141,6 +1144,17 @@ def _drop_absurd_volts(adcs: LogTable, cfg: Config, notes: list) -> LogTable:
                       "(max_abs_voltage_v; the amplifier cannot output it) refused")
 
 
+def cumsum0(x: np.ndarray) -> np.ndarray:
+    """``np.concatenate([[0.0], np.cumsum(x, dtype=np.float64)])`` in one array.
+
+    The same sums, without a second grid-long copy.
+    """
+    out = np.empty(len(x) + 1, np.float64)
+    out[0] = 0.0
+    np.cumsum(x, dtype=np.float64, out=out[1:])
+    return out
+
+
 def _grid_offsets_ns(n: int, fs: float) -> np.ndarray:
     """``round(k * 1e9 / fs)`` for k < n, float64 (whole numbers), built in place."""
     g = np.arange(n, dtype=np.float64)
@@ -1202,6 +1216,11 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     # max_run_s, max_abs_voltage_v)
     caller_logs = logs
     logs = dict(logs)
+    if release:
+        # given up by the caller: only this function holds them from here, so a copy
+        # made below (rows refused) frees the original at once (memory)
+        for key in ("adcs", "counters", "tacho"):
+            caller_logs.pop(key, None)
     for key in ("adcs", "counters", "tacho", "gps", "frames1", "frames2", "frames3"):
         logs[key] = _drop_stamp_outliers(logs.get(key), cfg, notes)
     # a recorder clock stepping back by seconds: the stretch covered twice is refused
@@ -1244,10 +1263,11 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
             v *= gain
         forces[ch] = _interp_on_grid(n, fs, tsa, v, np.float32)
         del v, raw
+        if release:
+            adcs.values.pop(f"{ch}_V")   # this channel's raw volts are on the grid
     if release:
         del adcs
         logs["adcs"] = None
-        caller_logs.pop("adcs", None)
     grid = _grid_offsets_ns(n, fs).astype(np.int64)
     grid += t0
     gap = _gap_mask(grid, ta, max_gap_ns)
@@ -1284,7 +1304,6 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     if release:
         del cnt
         logs["counters"] = None
-        caller_logs.pop("counters", None)
 
     tacho = logs["tacho"]
     it, tt = clean_stamps(tacho, notes)
@@ -1316,7 +1335,6 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     if release:
         del tacho
         logs["tacho"] = None
-        caller_logs.pop("tacho", None)
 
     def slip_of(v_w):   # 100 (v_w - v_train) / v_train in float64, in place; then float32
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -1343,15 +1361,23 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
             m = np.concatenate([[False], up_runs, [False]]).astype(np.int8)
             d = np.diff(m)
             s_idx, e_idx = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-            cs = np.concatenate([[0.0], np.cumsum(forces["fz"], dtype=np.float64)])
+            cs = cumsum0(forces["fz"])
             zeros = (cs[e_idx] - cs[s_idx]) / (e_idx - s_idx)
             centres = (s_idx + e_idx) / 2.0
             del cs
-            forces["fz"] = (forces["fz"] - np.interp(np.arange(n), centres, zeros)).astype(
-                np.float32)
-            cx = np.concatenate([[0.0], np.cumsum(forces["fx"], dtype=np.float64)])
+            # minus the zero line, in place and chunk by chunk (no grid-long float64
+            # temporaries: 3 x 86 MB for 3 h); each chunk is computed in float64 and
+            # rounded to float32 as ``(fz - interp).astype(float32)`` would
+            fz = forces["fz"]
+            for a in range(0, n, _INTERP_CHUNK):   # over chunks of a million samples
+                k = np.arange(a, min(a + _INTERP_CHUNK, n), dtype=np.float64)
+                np.subtract(fz[a:a + len(k)], np.interp(k, centres, zeros),
+                            out=fz[a:a + len(k)], casting="same_kind")
+            del fz
+            cx = cumsum0(forces["fx"])
             # Fx zero where the wheel is up: also a zero reference (no contact)
             fx_up_zero = (cx[e_idx] - cx[s_idx]) / (e_idx - s_idx)
+            del cx
             notes.append(f"Fz zero re-estimated from {len(s_idx)} wheel-up stretches")
         else:
             centres, fx_up_zero = np.zeros(0), np.zeros(0)
