@@ -24,6 +24,7 @@ __all__ = [
     "ar1_inflation",
     "batched_covariances",
     "batched_least_squares",
+    "damped_steps",
     "least_squares_with_covariance",
 ]
 
@@ -143,6 +144,31 @@ def ar1_inflation(residual) -> float:
     return (1.0 + rho) / (1.0 - rho)
 
 
+def damped_steps(m, rhs):
+    """Steps ``m^-1 rhs`` of ``(k, p, p)`` damped normal matrices, and which are singular.
+
+    One batched ``np.linalg.solve``; only if it raises (a matrix exactly singular in
+    floating point, e.g. collinear Jacobian columns once ``1 + lambda == 1``) each
+    matrix alone, the singular ones flagged (``step`` 0 there).  A solve that returns
+    a NaN step counts as singular too (it was a refused trial before as well: a NaN
+    cost).  The rows solved one at a time go
+    through the same LAPACK call per matrix as the batched solve, so the other rows'
+    steps are the same bits.
+    """
+    try:
+        step = np.linalg.solve(m, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        step = np.zeros(rhs.shape)
+        for i in range(m.shape[0]):  # rare: find the singular ones
+            try:
+                step[i] = np.linalg.solve(m[i : i + 1], rhs[i : i + 1, :, None])[0, :, 0]
+            except np.linalg.LinAlgError:
+                step[i] = np.nan
+    singular = np.isnan(step).any(axis=1)
+    step[singular] = 0.0
+    return step, singular
+
+
 def batched_least_squares(
     residual, x0, lower, upper, max_iter=100, ftol=1e-10, xtol=1e-10, stop_when=None
 ):
@@ -218,14 +244,15 @@ def batched_least_squares(
         d = np.einsum("kpp->kp", a)
         d = np.maximum(d, 1e-12 * np.max(d, axis=1, keepdims=True) + 1e-300)
         m = a + lam[idx, None, None] * (d[:, :, None] * np.eye(p))
-        step = np.linalg.solve(m, -g[..., None])[..., 0]
-        xn = np.clip(xa + step, lower, upper)
+        step, singular = damped_steps(m, -g)
+        xn = np.where(singular[:, None], xa, np.clip(xa + step, lower, upper))
         rn = residual(xn, idx)
         cn = np.sum(rn**2, axis=1)
-        ok = np.isfinite(cn) & (cn < cost[idx])
-        small = (np.abs(cost[idx] - cn) <= ftol * cost[idx]) | np.all(
+        # a singular damped matrix is a refused step (lambda grows), never a stop
+        ok = np.isfinite(cn) & (cn < cost[idx]) & ~singular
+        small = ~singular & ((np.abs(cost[idx] - cn) <= ftol * cost[idx]) | np.all(
             np.abs(xn - xa) <= xtol * (1.0 + np.abs(xa)), axis=1
-        )
+        ))
         acc = idx[ok]
         x[acc], r[acc], cost[acc] = xn[ok], rn[ok], cn[ok]
         lam[acc] /= 3.0

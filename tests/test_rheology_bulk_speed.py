@@ -435,3 +435,30 @@ def test_a_singular_bl_batch_is_fitted_curve_by_curve(monkeypatch):
     for i in (0, 2):
         assert got[i].model == "bl" and got[i].values == plain[i].values
         assert got[i].errors == plain[i].errors
+
+
+def test_damped_steps_flag_a_singular_matrix_and_keep_the_others():
+    # the step solver both LM loops share (lsq.batched_least_squares and the rheology
+    # batch): an exactly singular damped matrix is flagged (a refused step) instead of
+    # raising LinAlgError out of the whole batch; a problem with collinear parameters
+    # (only x0 + x1 matters) still fits beside a regular one
+    from trispec.pipeline.lsq import batched_least_squares, damped_steps
+
+    t = np.linspace(0.0, 1.0, 12)
+
+    def residual(x, idx):
+        out = np.empty((len(idx), len(t)))
+        for r, k in enumerate(idx):     # two problems: a loop over problems, not samples
+            if k == 0:
+                out[r] = (x[r, 0] + x[r, 1]) * t - 2.0 * t
+            else:
+                out[r] = x[r, 0] * t + x[r, 1] - (3.0 * t + 1.0)
+        return out
+
+    x, jac, r, conv = batched_least_squares(residual, np.array([[0.3, 0.2], [0.0, 0.0]]),
+                                            np.array([-10.0, -10.0]), np.array([10.0, 10.0]))
+    assert np.allclose(x[1], [3.0, 1.0], atol=1e-6)          # the regular one is solved
+    assert abs(x[0, 0] + x[0, 1] - 2.0) < 1e-6                # the singular one fits too
+    m = np.array([[[1.0, 1.0], [1.0, 1.0]], [[2.0, 0.0], [0.0, 1.0]]])
+    step, singular = damped_steps(m, np.array([[1.0, 1.0], [2.0, 1.0]]))
+    assert singular.tolist() == [True, False] and np.allclose(step, [[0, 0], [1, 1]])

@@ -40,6 +40,7 @@ import dataclasses
 import numpy as np
 
 from trispec.model.errors import ConvergenceError, ModelInputError
+from trispec.pipeline.lsq import damped_steps
 from trispec.model.film import (
     ROELANDS_REFERENCE_PRESSURE,
     ROELANDS_VISCOSITY_INFINITY,
@@ -426,31 +427,6 @@ class FullFilmBatch:
         return out.reshape(k, self.n, self.p) * self.w[idx][..., None]
 
 
-def _damped_steps(m, rhs):
-    """Steps ``m^-1 rhs`` of ``(k, p, p)`` damped normal matrices, and which are singular.
-
-    One batched ``np.linalg.solve``; only if it raises (a matrix exactly singular in
-    floating point, e.g. collinear Jacobian columns once ``1 + lambda == 1``) each
-    matrix alone, the singular ones flagged (``step`` 0 there).  A solve that returns
-    a NaN step counts as singular too (it was a refused trial before as well: a NaN
-    cost).  The rows solved one at a time go
-    through the same LAPACK call per matrix as the batched solve, so the other rows'
-    steps are the same bits.
-    """
-    try:
-        step = np.linalg.solve(m, rhs[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        step = np.zeros(rhs.shape)
-        for i in range(m.shape[0]):  # rare: find the singular ones
-            try:
-                step[i] = np.linalg.solve(m[i : i + 1], rhs[i : i + 1, :, None])[0, :, 0]
-            except np.linalg.LinAlgError:
-                step[i] = np.nan
-    singular = np.isnan(step).any(axis=1)
-    step[singular] = 0.0
-    return step, singular
-
-
 def levenberg_marquardt(model, x0, lower, upper, max_iter=100, ftol=1e-10, xtol=1e-10,
                         stop_when=None, rows=None):
     """``lsq.batched_least_squares`` on a model that gives its own Jacobian.
@@ -511,7 +487,7 @@ def levenberg_marquardt(model, x0, lower, upper, max_iter=100, ftol=1e-10, xtol=
         d = np.einsum("kpp->kp", a)
         d = np.maximum(d, 1e-12 * np.max(d, axis=1, keepdims=True) + 1e-300)
         m = a + lam[idx, None, None] * (d[:, :, None] * np.eye(p))
-        step, singular = _damped_steps(m, -g)
+        step, singular = damped_steps(m, -g)
         xn = np.where(singular[:, None], xa, np.clip(xa + step, lower, upper))
         rn, stn = model.evaluate(xn, rows[idx], start=state_of(idx))
         cn = np.sum(rn**2, axis=1)
