@@ -46,12 +46,17 @@ from .pipeline.results import RunResult
 MANIFEST = "manifest.json"
 RECORD = "run.json"
 _HASH_BLOCK = 1 << 22
+_MIN_HASH_BLOCK = 1 << 20
 #: a file modified less than this before it was hashed is re-hashed next time (2 s:
 #: coarser than any file system's time stamp granularity but FAT's)
 _RACY_NS = 2_000_000_000
 
 
-def file_sha256(path: Path) -> str:
+class HashingStopped(Exception):
+    """The hashing of inputs was stopped (:func:`file_sha256` ``stop``)."""
+
+
+def file_sha256(path: Path, stop=None) -> str:
     """Content hash of a file.
 
     Read in blocks of up to :data:`_HASH_BLOCK` into one reused buffer (as
@@ -62,9 +67,13 @@ def file_sha256(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb", buffering=0) as fh:
         size = os.fstat(fh.fileno()).st_size
-        buf = bytearray(max(1, min(size + 1, _HASH_BLOCK)))
+        # sized by the file, but never small: a file that grows while it is read, or
+        # a file system that says 0, is still read in large blocks
+        buf = bytearray(min(max(size + 1, _MIN_HASH_BLOCK), _HASH_BLOCK))
         view = memoryview(buf)
         while True:
+            if stop is not None and stop.is_set():
+                raise HashingStopped(str(path))
             n = fh.readinto(buf)
             if not n:
                 break
@@ -73,7 +82,7 @@ def file_sha256(path: Path) -> str:
 
 
 def input_hashes(spec: RunSpec, campaign_calibration: Path,
-                 known: dict | None = None) -> dict[str, dict]:
+                 known: dict | None = None, stop=None) -> dict[str, dict]:
     """Content hash of every input file of a run, by path relative to the campaign.
 
     Returns ``{relative path: {"sha256", "size", "mtime_ns", "ctime_ns", "ino",
@@ -121,7 +130,7 @@ def input_hashes(spec: RunSpec, campaign_calibration: Path,
                 digest, hashed = old["sha256"], old["hashed_ns"]
             else:
                 hashed = time.time_ns()
-                digest = file_sha256(p)
+                digest = file_sha256(p, stop)
             out[rel] = {"sha256": digest, "size": st.st_size, "mtime_ns": st.st_mtime_ns,
                         "ctime_ns": st.st_ctime_ns, "ino": st.st_ino, "hashed_ns": hashed}
         except OSError as exc:  # unreadable: part of the key, the run will report it
@@ -130,13 +139,15 @@ def input_hashes(spec: RunSpec, campaign_calibration: Path,
 
 
 def run_key(spec: RunSpec, campaign_calibration: Path, cfg: Config,
-            known: dict | None = None, outputs: dict | None = None) -> tuple[str, dict]:
+            known: dict | None = None, outputs: dict | None = None,
+            stop=None) -> tuple[str, dict]:
     """(key, input hashes) of a run: input contents, configuration, software version
     and the per-run outputs asked for (``outputs``: which of pictures, clips, MCAP
     were skipped, the clip mode), so that a run first made with ``--skip pictures`` gets
-    its pictures when asked again without it.
+    its pictures when asked again without it.  ``stop``: a ``threading.Event``; once
+    set, the hashing stops at the next block with :class:`HashingStopped`.
     """
-    hashes = input_hashes(spec, campaign_calibration, known)
+    hashes = input_hashes(spec, campaign_calibration, known, stop)
     doc = {"inputs": {k: v["sha256"] for k, v in hashes.items()}, "config": cfg.as_dict(),
            "version": __version__, "outputs": outputs or {}}
     key = hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()

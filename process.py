@@ -9,6 +9,7 @@ of the layer below; this module only orders them and owns OUT's bookkeeping
 from __future__ import annotations
 
 import shutil
+import threading
 import warnings
 from pathlib import Path
 
@@ -134,7 +135,8 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
 
         run_outputs = {"skip": sorted(skip & {"pictures", "clips", "mcap"}),
                        "clip_mode": clip_mode, "clip_cameras": list(clip_cameras)}
-        keys = _RunKeys(campaign.calibration, cfg, run_outputs)
+        keys = _RunKeys(campaign.calibration, cfg, run_outputs,
+                        background=workers <= 1 or bool(scheduler))
         todo = []
         for spec in campaign.runs:
             if spec.run_id not in selected:
@@ -219,32 +221,40 @@ class _RunKeys:
 
     :meth:`now` hashes a run's inputs at once (its key decides whether it is redone);
     :meth:`later` is for a run redone whatever its key, which is needed only for its
-    manifest entry: its inputs are hashed on one thread while the runs before it are
-    processed (the hashing runs without the GIL; with a worker pool or a cluster the
-    first run starts as soon as its own inputs are hashed, not after all of them).
+    manifest entry: with ``background`` its inputs are hashed on one thread while the
+    runs before it are processed (the hashing runs without the GIL), else at once.
     :class:`_HashedFirst` hands a run to the executor only once its inputs are hashed,
     so the hash is always of the content before the run reads it (a file changed in
     between changes its ``ctime`` and the run is redone next time, as without the
-    thread).
+    thread).  Not with a local process pool: its workers are forked while the thread
+    could hold a lock (``fork`` of a multi-threaded process), so there the inputs are
+    hashed up front.  :meth:`close` stops the thread at the next file or block (Ctrl-C
+    does not wait for a run's videos to be hashed).
     """
 
-    def __init__(self, calibration, cfg, outputs):
-        from concurrent.futures import ThreadPoolExecutor
-
+    def __init__(self, calibration, cfg, outputs, background: bool = True):
         self._args = (calibration, cfg)
         self._outputs = outputs
         self._done, self._futures = {}, {}
-        self._pool = ThreadPoolExecutor(1, thread_name_prefix="trispec-hash")
+        self._stop = threading.Event()
+        self._pool = None
+        if background:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(1, thread_name_prefix="trispec-hash")
 
     def _key(self, spec, known):
-        return manifest_mod.run_key(spec, *self._args, known, self._outputs)
+        return manifest_mod.run_key(spec, *self._args, known, self._outputs, stop=self._stop)
 
     def now(self, spec, known):
         self._done[spec.run_id] = self._key(spec, known)
         return self._done[spec.run_id]
 
     def later(self, spec, known):
-        self._futures[spec.run_id] = self._pool.submit(self._key, spec, known)
+        if self._pool is None:
+            self.now(spec, known)
+        else:
+            self._futures[spec.run_id] = self._pool.submit(self._key, spec, known)
 
     def get(self, run_id):
         """(key, hashes) of a run, waiting for its hashing."""
@@ -253,7 +263,10 @@ class _RunKeys:
         return self._done[run_id]
 
     def close(self):
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        """Stop hashing (what is still hashed is not needed any more) and the thread."""
+        self._stop.set()
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 class _HashedFirst:

@@ -175,7 +175,7 @@ def test_unchanged_files_are_not_rehashed_and_content_decides(small, tmp_path, m
     assert CliRunner().invoke(cli, ["run", str(camp), "-o", str(out), "-q", *SKIP]).exit_code == 0
     calls = []
     real = batch.file_sha256
-    monkeypatch.setattr(batch, "file_sha256", lambda p: calls.append(p) or real(p))
+    monkeypatch.setattr(batch, "file_sha256", lambda p, *a: calls.append(p) or real(p, *a))
     # the files were copied just before they were hashed ("racily clean", re-hashed
     # next time); this test is about the shortcut itself, so no racy window
     monkeypatch.setattr(batch, "_RACY_NS", 0)
@@ -227,7 +227,7 @@ def test_racily_clean_file_is_rehashed(tmp_path):
     calls = []
     real = batch.file_sha256
     try:
-        batch.file_sha256 = lambda p: calls.append(p) or real(p)
+        batch.file_sha256 = lambda p, *a: calls.append(p) or real(p, *a)
         batch.input_hashes(spec, tmp_path / "c" / "calibration.toml", first)
     finally:
         batch.file_sha256 = real

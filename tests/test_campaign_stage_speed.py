@@ -277,9 +277,9 @@ def test_background_keys_equal_the_keys_at_once_and_come_first(tmp_path, monkeyp
     real = manifest.run_key
     done = []
 
-    def slow_key(spec, *a):
+    def slow_key(spec, *a, **kw):
         time.sleep(0.05)
-        out = real(spec, *a)
+        out = real(spec, *a, **kw)
         done.append(spec.run_id)
         return out
 
@@ -300,9 +300,62 @@ def test_background_keys_equal_the_keys_at_once_and_come_first(tmp_path, monkeyp
         assert got[s.run_id][0] == key
         assert {k: v["sha256"] for k, v in got[s.run_id][1].items()} == \
             {k: v["sha256"] for k, v in hashes.items()}
-    at_once = process._RunKeys(calib, cfg, outputs)
-    assert at_once.now(specs[0], None)[0] == got[specs[0].run_id][0]
+    at_once = process._RunKeys(calib, cfg, outputs, background=False)
+    at_once.later(specs[0], None)      # without the thread (a forked pool): at once
+    assert specs[0].run_id in at_once._done
+    assert at_once.get(specs[0].run_id)[0] == got[specs[0].run_id][0]
     at_once.close()
+
+
+def test_closing_the_keys_stops_hashing_at_the_next_block(tmp_path):
+    import threading
+
+    specs, calib = _specs(tmp_path, n=1)
+    stop = threading.Event()
+    path = specs[0].path / "adcs.log"
+    assert manifest.file_sha256(path, stop) == hashlib.sha256(path.read_bytes()).hexdigest()
+    stop.set()
+    with pytest.raises(manifest.HashingStopped):
+        manifest.file_sha256(path, stop)
+    with pytest.raises(manifest.HashingStopped):     # not an "unreadable" entry
+        manifest.input_hashes(specs[0], calib, None, stop)
+
+
+def test_file_hash_reads_large_blocks_when_the_size_is_said_to_be_zero(tmp_path, monkeypatch):
+    # a file growing while it is hashed, or a file system saying st_size 0: the buffer
+    # is never sized down to a byte per read
+    path = tmp_path / "f.bin"
+    path.write_bytes(os.urandom(3 * manifest._MIN_HASH_BLOCK + 17))
+    real_fstat, reads = os.fstat, []
+
+    class Zero:
+        def __init__(self, st):
+            self.st_size = 0
+
+    monkeypatch.setattr(manifest.os, "fstat", lambda fd: Zero(real_fstat(fd)))
+    real_open = open
+
+    class Counting:
+        def __init__(self, fh):
+            self.fh = fh
+
+        def readinto(self, b):
+            reads.append(len(b))
+            return self.fh.readinto(b)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.fh.close()
+
+        def fileno(self):
+            return self.fh.fileno()
+
+    monkeypatch.setattr(manifest, "open", lambda *a, **k: Counting(real_open(*a, **k)),
+                        raising=False)
+    assert manifest.file_sha256(path) == hashlib.sha256(path.read_bytes()).hexdigest()
+    assert min(reads) >= manifest._MIN_HASH_BLOCK and len(reads) <= 5
 
 
 # ----------------------------------------------------------------- KDE fixed point
