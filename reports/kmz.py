@@ -55,6 +55,7 @@ import dataclasses
 import hashlib
 import html
 import math
+import re
 import zipfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -203,10 +204,25 @@ def _typed(v, kind) -> str:
     return str(v)
 
 
+#: Characters XML 1.0 does not allow in a document (C0 controls but tab, LF, CR; the
+#: non-characters U+FFFE/U+FFFF; surrogates, which a character reference cannot name).
+_XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff\ud800-\udfff]")
+
+
+def _xml_text(text):
+    """``text`` with the characters XML cannot hold replaced by U+FFFD (a night, run or
+    track name with a control character would make the whole KML unreadable).
+    """
+    if isinstance(text, str) and _XML_INVALID.search(text):
+        return _XML_INVALID.sub("\ufffd", text)
+    return text
+
+
 def _sub(parent, tag, text=None, **attrib):
-    el = ET.SubElement(parent, f"{{{KML_NS}}}{tag}", attrib)
+    el = ET.SubElement(parent, f"{{{KML_NS}}}{tag}",
+                       {k: _xml_text(v) for k, v in attrib.items()})
     if text is not None:
-        el.text = text
+        el.text = _xml_text(text)
     return el
 
 
@@ -889,7 +905,7 @@ class _EtreeKml:
         out = {}
         for m in self.modes:
             for el, texts in self.variants:
-                el.text = texts[m]
+                el.text = _xml_text(texts[m])
             out[m] = ET.tostring(self.root, encoding="utf-8", xml_declaration=True) + b"\n"
         return out
 
@@ -905,7 +921,10 @@ def _links_by_mode(row, modes, packed) -> dict:
 
 
 def _escape_attrib(text: str) -> str:
-    """An attribute value as ElementTree escapes it (``ET._escape_attrib``)."""
+    """An attribute value as ElementTree escapes it (``ET._escape_attrib``), after
+    :func:`_xml_text`.
+    """
+    text = _xml_text(text)
     for a, b in (("&", "&amp;"), ("<", "&lt;"), (">", "&gt;"), ('"', "&quot;"),
                  ("\r", "&#13;"), ("\n", "&#10;"), ("\t", "&#09;")):
         if a in text:
@@ -914,7 +933,10 @@ def _escape_attrib(text: str) -> str:
 
 
 def _escape_cdata(text: str) -> str:
-    """Text as ElementTree escapes it in an element (``xml.etree.ElementTree._escape_cdata``)."""
+    """Text as ElementTree escapes it in an element (``xml.etree.ElementTree._escape_cdata``),
+    after :func:`_xml_text`.
+    """
+    text = _xml_text(text)
     if "&" in text:
         text = text.replace("&", "&amp;")
     if "<" in text:

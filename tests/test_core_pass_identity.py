@@ -181,3 +181,20 @@ def test_stamp_outliers_in_order_shortcut_as_the_sort():
         if trial % 4 == 3:
             t = t0 + np.arange(n) * 10**6                     # in order, one bulk
         assert np.array_equal(sync.stamp_outliers(t, 2.0), _stamp_outliers_plain(t, 2.0))
+
+
+def test_kml_with_characters_xml_cannot_hold_is_well_formed():
+    # a control character in a night, run or track name (or a lone surrogate) made the
+    # whole campaign.kml unreadable; now it is U+FFFD, in both builders alike
+    import xml.etree.ElementTree as ET
+
+    df = _classifier()
+    df["track"] = df["track"].astype(object)
+    df.loc[0, "track"] = "Hoek\x01se\x1flijn"
+    df.loc[1, "track"] = "a\ud800b\ufffe"
+    df.loc[2, "night"] = "n\x0bight"
+    docs = kmz.build_kml_documents(df, None, frozenset(), modes=("kml", "kmz"))
+    for mode, doc in docs.items():
+        root = ET.fromstring(doc)            # expat refuses what XML 1.0 does not allow
+        text = ET.tostring(root, encoding="unicode")
+        assert "Hoek\ufffdse\ufffdlijn" in text and "\x01" not in text, mode
