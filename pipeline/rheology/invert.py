@@ -1252,7 +1252,7 @@ def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None, *,
 
     Notes
     -----
-    Without ``mapper`` one batch (:func:`_invert_part`).  With one, two maps: the
+    Without ``mapper`` one batch here (the same steps on one part).  With one, two maps: the
     curves dealt into parts (:func:`_part_count`) for BL, Eyring and the screen
     (:func:`_fit_part`), then the curves that get a Maxwell-Eyring fit dealt into
     parts of their own (:func:`_maxwell_part`), with the App. H table built here and
@@ -1265,11 +1265,13 @@ def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None, *,
     """
     k = len(prepared)
     v = np.asarray(speed_kmh, float).reshape(k)
-    if mapper is None or k < 2:
-        return _invert_part((model, prepared, v, contacts, kw, width))
-    if workers is None:
-        workers = getattr(mapper, "workers", None)
-    parts = _deal(k, _part_count(k, workers))
+    serial = mapper is None or k < 2
+    if serial:   # one batch, in this process: the same two steps on one part
+        mapper, parts = _serial_map, [np.arange(k)]
+    else:
+        if workers is None:
+            workers = getattr(mapper, "workers", None)
+        parts = _deal(k, _part_count(k, workers))
     tasks = [
         (model, [prepared[j] for j in ix], v[ix], [contacts[j] for j in ix], kw, width)
         for ix in parts
@@ -1284,7 +1286,8 @@ def _invert_prepared(model, prepared, speed_kmh, contacts, kw, mapper=None, *,
     if try_mx:
         ids = np.array(try_mx)
         table = viscoelastic._eyring_table()  # once, here, and only when needed
-        mparts = [ids[ix] for ix in _deal(ids.size, _part_count(ids.size, workers))]
+        mparts = [ids] if serial else [ids[ix] for ix in _deal(ids.size,
+                                                                _part_count(ids.size, workers))]
         tasks = [
             ([prepared[j] for j in ix], v[ix], [contacts[j] for j in ix],
              [ey[j] for j in ix], kw, width, table)
@@ -1353,34 +1356,9 @@ def _maxwell_part(task):
     return fitted
 
 
-def _invert_part(task):
-    """One batch of :func:`invert_many` in this process: BL, Eyring, the screen,
-    Maxwell-Eyring, the model choice.
-
-    ``task = (model, prepared curves, speeds, contacts, kw[, width])``; returns
-    ``(results, bl fits, eyring fits)``, one per curve.
-    """
-    model, prepared, vk, contacts, kw, *rest = task
-    width = rest[0] if rest else PAD_POINTS
-    n = len(prepared)
-    vk = np.asarray(vk, float)
-    bl, ey, screens = _fit_part((model, prepared, vk, contacts, kw, width))
-    # Maxwell-Eyring: asked for, or (auto) where the curve can identify G';
-    # one batch, warm-started from the Eyring fits
-    try_mx = _maxwell_wanted(model, n, screens)
-    mx = [None] * n
-    if try_mx:
-        fitted = _maxwell_part(([prepared[j] for j in try_mx], vk[try_mx],
-                                [contacts[j] for j in try_mx], [ey[j] for j in try_mx],
-                                kw, width))
-        for j, r in zip(try_mx, fitted, strict=True):
-            mx[j] = r
-    results = [
-        _finish_one((model, prepared[j], float(vk[j]), contacts[j], bl[j], ey[j], kw, mx[j],
-                     screens[j]))
-        for j in range(n)
-    ]
-    return results, bl, ey
+def _serial_map(func, tasks):
+    """The builtin ``map`` as a list: the mapper of the one-batch path."""
+    return [func(t) for t in tasks]
 
 
 def _finish_one(task) -> InversionResult:
