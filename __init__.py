@@ -9,4 +9,4 @@ reports    classifier CSV, curve TSV/PNG, KML/KMZ, clips, statistics report
 simulator  the recorder simulator that writes campaigns in the raw layout
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

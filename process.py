@@ -186,7 +186,7 @@ def process_campaign(campaign_dir, out_dir, cfg: Config | None = None, *, nights
                 results.append(res)
                 if progress and spec.run_id in selected and spec.run_id not in processed:
                     progress(res)
-        result = reduce(campaign, results, cfg, out_dir, processed)
+        result = reduce(campaign, results, cfg, out_dir, processed, notify=notify)
         # the rheology and the predictions come before the campaign writers: the KMZ
         # and the report show them
         if "rheology" not in skip:

@@ -119,7 +119,14 @@ class Config:
         loaded level (the 90th percentile of Fz over samples above ``min_normal_load_n``).
     min_normal_load_n : 100.0
     min_train_speed_kmh : 20.0
-        Below this the slip of a fixed Δv programme is ill-defined: ``too_slow``.
+        Below this the slip of a fixed Δv programme is ill-defined: ``too_slow``.  A
+        cycle is too slow where its train speed (wheel down) reads below this by more
+        than the speed's own measurement noise: 4 robust standard deviations of the
+        cycle's speed about a parabola in time, at most 2 % of this limit
+        (:func:`trispec.pipeline.cycles.speed_tolerance_kmh`; 0.03-0.1 km/h with the
+        simulator's encoders).  A train run at the limit is then not rejected because
+        one sample of quantisation ripple lies under it (a run at exactly 20 km/h lost
+        all its curves before).
     max_train_speed_kmh : 250.0
         Pulse rates implying more than this are counter glitches.
     cor_tolerance : 0.05
@@ -129,7 +136,18 @@ class Config:
         A slip excursion counts where |slip| exceeds this; flanks are found from the
         excursions (see ``trispec.pipeline.cycles``).
     min_slip_max_pct : 2.0
-        A traction half that does not reach this slip is ``slip_too_small``.
+        A traction half that does not reach this slip is ``slip_too_small``.  Why a
+        minimum: the classes of Table 5.3 compare the COF at half the largest slip, and
+        for a programme much smaller than this, half of it lies in the creep region at
+        the origin of the curve, where the COF says more about the programme than about
+        the rail.  The comparison allows the measurement error of ``slip_max_pct``
+        (:data:`trispec.pipeline.cycles.SLIP_MAX_TOLERANCE`, 5 %: ``slip_too_small``
+        below 1.9 % for the default): the peak-speed filter rounds the programme's corner
+        by ``3/8 L`` times the ramp rate (0.01 % at a 2 % programme) and the counters
+        add a few hundredths of a per cent of noise, so a programme run at exactly the
+        minimum reads 1.99 % as often as 2.01 % (6 of 15 curves of a 2 % programme
+        were lost before).  A programme set at or above the minimum is kept; one set
+        5 % or more below it is not.
     half_duration_tolerance : 0.3
         A half whose duration deviates from the run's median half by more than this
         fraction is ``not_monotonic`` (the four-step programme has equal steps).

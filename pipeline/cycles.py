@@ -28,13 +28,22 @@ amplifier's zero, interpolated linearly in time and subtracted from Fx.
 Checks (reason codes of ``trispec.pipeline.reasons``)
 -----------------------------------------------------
 incomplete, data_gap, wheel_lifted (Fz below ``wheel_down_fraction`` of the loaded
-level anywhere in the cycle), too_slow, speed_unreliable, force_saturated,
-slip_too_small, not_monotonic (half durations differ from the run's median half by
+level anywhere in the cycle), too_slow (below ``min_train_speed_kmh`` by more than the
+speed's own noise, :func:`speed_tolerance_kmh`), speed_unreliable, force_saturated,
+slip_too_small (below ``min_slip_max_pct`` by more than :data:`SLIP_MAX_TOLERANCE`),
+not_monotonic (half durations differ from the run's median half by
 more than ``half_duration_tolerance``; a half crosses to the other sign by more than
 a fifth of its amplitude; or the cycle overlaps its neighbour by more than 50 ms:
 each a misplaced zero-slip point, which would shift the curve along slip and its Fx
-zero).  ``cof_half_slip`` is computed for every cycle
+zero), half_slip_unmeasured (no ``cof_half_slip``: neither traction branch has 10
+samples within ``half_slip_band_pct`` of ``slip_max/2``, as where the slip jumps; a
+cycle without the classifier value has no friction class and is never valid).
+``cof_half_slip`` is computed for every cycle
 that has a traction half, valid or not, so rejected curves can still be inspected.
+
+The + and - excursions of a cycle are paired when the gap between them is one
+straight crossing of the dead band ``+-slip_hysteresis_pct`` at the rate of their
+flanks (:func:`_crossing_gap`), not a fixed time.
 """
 
 from __future__ import annotations
@@ -50,6 +59,49 @@ from .sync import _INTERP_CHUNK, SyncedRun, cumsum0, rd_to_wgs84, wheel_down_lev
 
 #: Order in which reasons are listed when a cycle has several (``reasons.REASONS``).
 REASON_ORDER = tuple(REASONS)
+
+#: Relative tolerance of ``Config.min_slip_max_pct``: ``slip_too_small`` only below
+#: ``(1 - SLIP_MAX_TOLERANCE) min_slip_max_pct`` (see the docstring of that setting).
+SLIP_MAX_TOLERANCE = 0.05
+
+#: The train-speed noise of a cycle (robust standard deviation about a parabola in
+#: time) times this is the tolerance of ``Config.min_train_speed_kmh`` ...
+SPEED_NOISE_SIGMAS = 4.0
+#: ... but never more than this fraction of the minimum speed (a noisier speed is not
+#: a reason to accept a slow train).
+SPEED_TOLERANCE_MAX = 0.02
+
+
+def speed_tolerance_kmh(v_kmh: np.ndarray, min_kmh: float) -> float:
+    """How far below ``min_kmh`` a cycle's train speed may read before it is too slow.
+
+    The measurement noise of the speed, from the data: the robust standard deviation
+    (1.4826 MAD) of the cycle's speed samples about a least-squares parabola in time
+    (the train's speed over a 4-8 s cycle, braking or accelerating, is smooth; what is
+    left is the pulse quantisation and the stamp noise, about 0.01-0.03 km/h with the
+    simulator's encoders), times :data:`SPEED_NOISE_SIGMAS`, at most
+    :data:`SPEED_TOLERANCE_MAX` of ``min_kmh`` (0.4 km/h at 20 km/h).  A train run at
+    the limit then reads below it only by noise and is not rejected sample by sample.
+
+    Parameters
+    ----------
+    v_kmh : ndarray
+        The finite train-speed samples of the cycle [km/h], in time order.
+    min_kmh : float
+        ``Config.min_train_speed_kmh``.
+
+    Returns
+    -------
+    float
+        The tolerance [km/h], >= 0.
+    """
+    v = np.asarray(v_kmh, dtype=np.float64)
+    if len(v) < 10:
+        return 0.0
+    x = np.linspace(-1.0, 1.0, len(v))
+    r = v - np.polyval(np.polyfit(x, v, 2), x)
+    sd = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+    return float(min(SPEED_NOISE_SIGMAS * sd, SPEED_TOLERANCE_MAX * min_kmh))
 
 
 @dataclasses.dataclass
@@ -110,6 +162,8 @@ class _Excursion:
     zero_out: float
     cut_in: bool    # starts at the record start / after NaN
     cut_out: bool
+    slope_in: float = np.nan   # |slip| rate of the entering flank [%/sample], NaN: unknown
+    slope_out: float = np.nan  # |slip| rate of the leaving flank [%/sample]
 
 
 def _line_zero(tt: np.ndarray, ss: np.ndarray) -> tuple[float, float]:
@@ -174,6 +228,25 @@ def _flank_zero(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float) 
     return z
 
 
+def _flank_slope(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float) -> float:
+    """Rate |ds/dt| [per sample] of a straight flank, by a least-squares line.
+
+    ``t`` and ``s`` as for :func:`_flank_zero` (from the peak outwards, ``s`` positive
+    on the excursion side); the samples used are the near side of that function's
+    fit: contiguous from the peak, finite, ``level_lo <= s <= level_hi``.  NaN when
+    fewer than 5 such samples.
+    """
+    fin = np.isfinite(s)
+    sv = np.where(fin, s, 0.0)
+    below = np.flatnonzero(sv < level_lo)
+    end1 = below[0] if len(below) else len(sv)
+    near = (sv[:end1] <= level_hi) & fin[:end1]
+    if near.sum() < 5:
+        return np.nan
+    _, slope = _line_zero(t[:end1][near].astype(float), sv[:end1][near])
+    return abs(slope) if slope != 0 else np.nan
+
+
 def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
                     ) -> list[_Excursion]:
     """Positive and negative slip excursions with their flank zero crossings.
@@ -183,6 +256,11 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
     linear in dv (thesis 5.4.4: steps of Δv in km/h over t seconds), whereas the slip
     ``dv / v_train`` bends where the train accelerates or brakes: a line through the
     bent slip flank misses the zero by tens of milliseconds at 0.8 m/s^2.
+
+    The rates of the flanks *in slip* (``slope_in``, ``slope_out`` [%/sample], least
+    squares over the same 15-60 % of the slip peak, :func:`_flank_slope`) tell
+    :func:`_pairs` how long the slip stays within ``+-slip_hysteresis_pct`` where it
+    runs through zero from one excursion into the next.
     """
     flank = slip if dv is None else dv
     fl = np.where(np.isfinite(flank), flank, 0.0)
@@ -218,13 +296,16 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
             t_out = np.arange(peak, hi)
             z_in = _flank_zero(t_in, sign * fl[t_in], 0.15 * pk, 0.6 * pk)
             z_out = _flank_zero(t_out, sign * fl[t_out], 0.15 * pk, 0.6 * pk)
+            pk_s = float(seg.max())
+            r_in = _flank_slope(t_in, sign * slip[t_in], 0.15 * pk_s, 0.6 * pk_s)
+            r_out = _flank_slope(t_out, sign * slip[t_out], 0.15 * pk_s, 0.6 * pk_s)
             cut_in = a == 0 or not finite[max(a - 1, 0)] or (np.isfinite(z_in) and z_in < 0)
             cut_out = b >= n or not finite[min(b, n - 1)] or (
                 np.isfinite(z_out) and z_out > n - 1)
             cut_in = cut_in or not np.isfinite(z_in)
             cut_out = cut_out or not np.isfinite(z_out)
             out.append(_Excursion(sign, int(a), int(b), peak, z_in, z_out, bool(cut_in),
-                                  bool(cut_out)))
+                                  bool(cut_out), r_in, r_out))
     out.sort(key=lambda e: e.a)
     return out
 
@@ -321,8 +402,54 @@ def recorded_mask(run: SyncedRun, cfg: Config) -> np.ndarray:
     return inside
 
 
-def _pairs(exc, fs):
-    """Pair excursions into cycles: (positive, negative), either may be None."""
+#: Margins of the pairing gap (:func:`_crossing_gap`): the time a straight flank needs
+#: from ``+h`` to ``-h`` times this factor ...
+PAIR_GAP_FACTOR = 1.5
+#: ... plus this [s] (the threshold crossings of a noisy slip flicker by a few ms).
+PAIR_GAP_MARGIN_S = 0.1
+#: The pairing gap when no flank of the two excursions has a measurable rate [s]
+#: (the rule before the gap was derived from the data; 2 h step_s / A at A = 2 h,
+#: step_s = 2 s, the longest crossing of the programmes of format part C).
+PAIR_GAP_FALLBACK_S = 2.0
+
+
+def _crossing_gap(e: _Excursion, nxt: _Excursion, h: float, fs: float) -> float:
+    """Longest gap [samples] between a traction excursion ``e`` and a braking ``nxt``
+    that can still be one straight run of the slip through zero (the middle of a cycle).
+
+    Within a cycle the slip falls from ``+h`` to ``-h`` on one flank (thesis Fig. 5.18:
+    no pause between the traction and the braking half), which takes ``2 h / r`` at the
+    flank's rate ``r`` [%/sample].  ``r`` is measured from the data: the least-squares
+    rate of the flank between the two excursions (``e.slope_out``, ``nxt.slope_in``; the
+    slower one), or, where neither is measurable, of their other flanks (the four steps
+    have equal rates).  That is ``2 h step_s / A``: 2 s at ``A = 2 %`` with ``step_s =
+    2 s``, 0.1 s at 20 % in 1 s steps, so a fixed constant either loses the small slow
+    programmes or pairs across pauses of fast ones.  With :data:`PAIR_GAP_FACTOR` and
+    :data:`PAIR_GAP_MARGIN_S` on top.  The traction excursion of one cycle is followed
+    by the braking excursion of another only where the two excursions between them are
+    missing (a gap in the logs, say); then the braking half of the one, the traction
+    half of the other and any pause between the cycles lie in the gap: four steps
+    (``4 A / r``) or more, beyond ``1.5 x 2 h / r + 0.1 s`` for every excursion above
+    the threshold (``A > h``, one step >= 1 s); and where the flank zeros are known they
+    must coincide as well (:func:`_pairs`).
+    """
+    rates = [r for r in (e.slope_out, nxt.slope_in) if np.isfinite(r) and r > 0]
+    if not rates:
+        rates = [r for r in (e.slope_in, nxt.slope_out) if np.isfinite(r) and r > 0]
+    if not rates:
+        return PAIR_GAP_FALLBACK_S * fs
+    return PAIR_GAP_FACTOR * 2 * h / min(rates) + PAIR_GAP_MARGIN_S * fs
+
+
+def _pairs(exc, fs, h=1.0):
+    """Pair excursions into cycles: (positive, negative), either may be None.
+
+    A traction excursion pairs with the braking excursion right after it when the gap
+    between them is one straight zero crossing (:func:`_crossing_gap`, from the flank
+    rates) and, where both flank zeros are known, the two zeros coincide within
+    0.5 s (they lie on one flank; the zeros of two different cycles are at least two
+    steps, 2 s, apart).
+    """
     pairs = []
     i = 0
     max_join = 0.5 * fs
@@ -330,7 +457,7 @@ def _pairs(exc, fs):
         e = exc[i]
         nxt = exc[i + 1] if i + 1 < len(exc) else None
         if e.sign > 0:
-            if (nxt is not None and nxt.sign < 0 and nxt.a - e.b < 2 * fs
+            if (nxt is not None and nxt.sign < 0 and nxt.a - e.b < _crossing_gap(e, nxt, h, fs)
                     and (not np.isfinite(e.zero_out) or not np.isfinite(nxt.zero_in)
                          or abs(nxt.zero_in - e.zero_out) < max_join)):
                 pairs.append((e, nxt))
@@ -370,7 +497,7 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
     wheel_down = wheel_down_mask(run, cfg)
     recorded = recorded_mask(run, cfg)
 
-    pairs = _pairs(exc, fs)
+    pairs = _pairs(exc, fs, cfg.slip_hysteresis_pct)
     fx_zero = fx_zero_drift(run, pairs, wheel_down, cfg)
     fx = run.fx_n
 
@@ -410,11 +537,16 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
         down = wheel_down[sl] & rec
         if rec.any() and not down[rec].all():
             reasons.append("wheel_lifted")
-        # below the minimum speed where the speed is known and the wheel is down
+        # below the minimum speed where the speed is known and the wheel is down, by more
+        # than the speed's own noise (speed_tolerance_kmh: a train run at the limit)
+        moving = down & vt_ok
         with np.errstate(invalid="ignore"):
-            slow = down & vt_ok & (vt * 3.6 < cfg.min_train_speed_kmh)
+            slow = moving & (vt * 3.6 < cfg.min_train_speed_kmh)
         if slow.any():
-            reasons.append("too_slow")
+            v_kmh = vt * 3.6
+            tol = speed_tolerance_kmh(v_kmh[moving], cfg.min_train_speed_kmh)
+            if (v_kmh[slow] < cfg.min_train_speed_kmh - tol).any():
+                reasons.append("too_slow")
         vc = run.v_cor_ms[sl]
         # the cor check where both speeds are known and the train moves (the relative
         # difference is undefined at standstill)
@@ -447,8 +579,10 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
                 slip_max = max(slip_max, float(np.nanmax(peak)))
         # the amplitude is known only when the record holds the whole traction rise and
         # fall: an excursion cut by the record's start or end is incomplete, not small
+        # below the minimum by more than the measurement error of the peak
+        # (SLIP_MAX_TOLERANCE, Config.min_slip_max_pct): a programme run at the minimum
         if (p is not None and not (p.cut_in or p.cut_out) and np.isfinite(slip_max)
-                and slip_max < cfg.min_slip_max_pct):
+                and slip_max < (1.0 - SLIP_MAX_TOLERANCE) * cfg.min_slip_max_pct):
             reasons.append("slip_too_small")
         if not incomplete and np.isfinite(median_half):
             d1, d2 = p.zero_out - p.zero_in, q.zero_out - q.zero_in
@@ -475,6 +609,9 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
                     _branch_value(s_tr[pk:], f_tr[pk:], slip_max / 2, cfg.half_slip_band_pct)]
             vals = [v for v in vals if np.isfinite(v)]
             cof_half = float(np.mean(vals)) if vals else np.nan
+        # no classifier value, no valid curve (a cut cycle is incomplete already)
+        if not np.isfinite(cof_half) and "incomplete" not in reasons:
+            reasons.append("half_slip_unmeasured")
         reasons = [r for r in REASON_ORDER if r in reasons]
         row = _row(run, cfg, seq, lo, hi, start, stop, slip_max, cof_half, reasons,
                    fx_zero, median_half)

@@ -42,6 +42,9 @@ CAUSES: dict[str, tuple[str, str]] = {
     "not_monotonic": ("zero-slip points of neighbouring cycles overlap or the halves are of "
                       "unequal length",
                       "check the stamps of counters.log and tacho.log"),
+    "half_slip_unmeasured": ("too few traction-side samples near half the maximum slip to "
+                             "measure cof_half_slip (the slip jumps)",
+                             "check the stamps of counters.log and tacho.log"),
     "fit_failed": ("the Eq. 5.2 fit failed or fits poorly",
                    "look at the curve pictures; check the force gains in calibration.toml"),
 }

@@ -21,6 +21,9 @@ REASONS: dict[str, str] = {
     "not_monotonic": "slip does not rise then fall as the four-step programme demands "
                      "(a half of the wrong length, a half crossing to the other sign, or a "
                      "cycle starting before the previous one ended)",
+    "half_slip_unmeasured": "the COF at half the maximum slip (the classifier value) could "
+                            "not be measured: too few samples near slip_max/2 on both "
+                            "traction branches (the slip jumps over it)",
     "fit_failed": "the Eq. 5.2 fit did not converge or fits the curve poorly",
 }
 

@@ -26,7 +26,10 @@ from .keypoints import key_points
 from .results import CurveData, RunResult
 from .sync import rd_to_wgs84, synchronise
 
-#: Logs a run cannot do without.
+#: Logs a run cannot do without (present and usable), except that an *absent*
+#: ``tacho.log`` is replaced by the cor sensor of ``counters.log`` (train speed and
+#: odometer, ``sync._train_from_cor``) with a warning; present but unusable, it fails
+#: the run like the others.
 REQUIRED_LOGS = ("adcs", "counters", "tacho")
 #: Logs a run may lack (no positions / no frame numbers then).
 OPTIONAL_LOGS = ("gps", "frames1", "frames2", "frames3")
@@ -60,6 +63,12 @@ def read_run_logs(spec: RunSpec, cfg: Config) -> tuple[dict, dict]:
         try:
             tab = read_log(path, _KIND[key])
         except MissingLogError as exc:
+            if key == "tacho":
+                # absent (not unreadable): the cor sensor of counters.log stands in for
+                # the train speed and the odometer (trispec.pipeline.sync.synchronise)
+                issues[path.name] = "absent: train speed and odometer from the cor sensor"
+                logs[key] = None
+                continue
             if key in REQUIRED_LOGS:
                 raise RunError(f"{exc.path}: required log file not found") from None
             issues[path.name] = "absent"
@@ -170,6 +179,10 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.warnings += overlap_warnings(spans)
         if isinstance(meta, dict) and meta.get("_error"):
             res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
+        if str(issues.get("tacho.log", "")).startswith("absent"):
+            res.warnings.append(f"{spec.log_path('tacho')}: absent; the train speed and the "
+                                "odometer come from the cor sensor (counters.log "
+                                "cor_pulses), speed_unreliable is not checked")
         step = max(1, int(cfg.tsv_decimation))
         for c in cycles:
             row = dict(c.row)

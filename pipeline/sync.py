@@ -88,7 +88,7 @@ from .config import Config
 _WRAP = 1 << 32
 
 #: Window of the regularised candidate when ``Config.stamp_window_s`` is ``'auto'`` [s].
-_AUTO_WINDOW_S = 0.5
+_AUTO_WINDOW_S = 5.0
 
 #: Position source codes of ``SyncedRun.position_source``.
 POSITION_SOURCES = {0: "none", 1: "gps", 2: "dgps", 3: "odometer"}
@@ -264,17 +264,38 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     seg = np.repeat(np.arange(len(starts)), ends - starts)
     k = np.arange(len(t)) - starts[seg]                      # index within the stretch
     n = (ends - starts)[seg]
-    p_seg = (t[ends - 1] - t[starts]) / np.maximum(ends - starts - 1, 1)
+    # the stretch's period by least squares over all its stamps: anchored on its two
+    # end stamps (as before), a late end stamp tilted the whole stretch
+    x = (t - t[starts][seg]).astype(np.float64)
+    kf = k.astype(np.float64)
+    cnt = (ends - starts).astype(np.float64)
+    sk, sx = np.bincount(seg, kf), np.bincount(seg, x)
+    skk, skx = np.bincount(seg, kf * kf), np.bincount(seg, kf * x)
+    var = skk - sk * sk / cnt
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p_ls = (skx - sk * sx / cnt) / var
+    p_end = (t[ends - 1] - t[starts]) / np.maximum(ends - starts - 1, 1)
+    p_seg = np.where((var > 0) & np.isfinite(p_ls), p_ls, p_end)
+    del x, kf
     ideal = t[starts][seg] + np.rint(k * p_seg[seg]).astype(np.int64)
     r = (t - ideal).astype(np.float64)
-    half = max(int(round(window_s * 1e9 / period / 2)), 1)
+    # <r>: the moving mean over window_s applied as two moving means over half of it
+    # each (a triangular weight over the same span): a single boxcar jumps each time a
+    # stamp far off (a late read) enters or leaves it, and the speed differentiates
+    # those jumps (0.1 % slip of noise for reads ~1 ms late on average)
+    half = max(int(round(window_s * 1e9 / period / 4)), 1)
     lo = np.maximum(k - half, 0) + starts[seg]
     hi = np.minimum(k + half, n - 1) + starts[seg]
-    c = np.concatenate([[0.0], np.cumsum(r)])
-    mean_r = (c[hi + 1] - c[lo]) / (hi - lo + 1)
+    span = (hi - lo + 1).astype(np.float64)
+    mean_r = r
+    for _ in range(2):
+        c = np.concatenate([[0.0], np.cumsum(mean_r)])
+        mean_r = (c[hi + 1] - c[lo]) / span
+    del c, span
     out = ideal + np.rint(mean_r).astype(np.int64)
     short = (n < 8)
     out[short] = t[short]
+    out += _late_read_offset(t, out, ~short)
     # never reorder: where a regularised stamp meets or passes its neighbour (at a
     # stretch boundary, next to a raw stamp), both keep their stamps as written
     out = _keep_order(out, t)
@@ -283,6 +304,41 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
         notes.append(f"{name}: stamps regularised over {len(starts)} steady stretch(es), "
                      f"median change {np.median(err) / 1e3:.0f} us")
     return out
+
+
+#: Skewness of the stamps about the steady clock above which the stamp errors are taken
+#: as late reads (one-sided, see :func:`_late_read_offset`): exponential delays give
+#: about 2 (1.5 capped at a few means), rounding and symmetric jitter 0.
+_LATE_SKEW = 1.0
+
+
+def _late_read_offset(t: np.ndarray, steady: np.ndarray, use: np.ndarray) -> int:
+    """Shift [ns] that puts a steady clock fitted to late-read stamps at the true times.
+
+    The moving mean of :func:`regularise_stamps` places the samples at their stamps'
+    mean error.  That is right for rounding and symmetric jitter, but a logger that
+    reads its clock late (format part C) stamps every sample after it was taken: its
+    errors are one-sided, and the mean puts the whole log late by the mean delay (an
+    independently written recorder: 0.8 ms on the wheel counter, which moved each
+    zero-slip point and so the Fx zero by up to 10 N, +0.01 in COF on steep curves).
+    Where the stamps about the steady clock are clearly skewed to late (moment
+    skewness above :data:`_LATE_SKEW`, of the deviations clipped to +-5 ms so that a
+    stamp glitch does not decide; a quantile skewness is no good here, since the two
+    values of millisecond stamps make it +-1), the clock is moved to their lower edge,
+    the 2nd percentile (the reads that came on time; biased by 2 % of the mean delay
+    for exponential delays); otherwise 0.
+    """
+    u = (t[use] - steady[use]).astype(np.float64)
+    if u.size < 200:
+        return 0
+    u = np.clip(u, -5e6, 5e6)
+    c = u - u.mean()
+    m2 = float(np.mean(c * c))
+    if not m2 > 0:
+        return 0
+    if float(np.mean(c * c * c)) / m2 ** 1.5 <= _LATE_SKEW:
+        return 0
+    return int(np.rint(np.percentile(u, 2)))
 
 
 #: Stamp resolutions recognised, coarse to fine [ns] (the format: 1 to 6 fraction digits).
@@ -323,10 +379,12 @@ class TimeBase:
     method : {'as_written', 'regularised', 'mixed'}
         The stamps used as written, replaced by a steady clock
         (:func:`regularise_stamps`) in every steady stretch, or in some of them.
-    decided_by : {'data', 'override', 'no_evidence', 'not_differentiated'}
+    decided_by : {'data', 'override', 'no_evidence', 'coarse_stamps', 'not_differentiated'}
         How the method was chosen: from the timing residuals, from a numeric
         ``Config.stamp_window_s``, kept as written for want of evidence (train standing,
-        too few samples), or as written by design (logs not differentiated).
+        too few samples), regularised for want of evidence because the stamps are
+        coarse (0.1 ms or coarser, varying steps, each within 1.5 resolutions of a
+        steady clock), or as written by design (logs not differentiated).
     resolution_us : float
         Coarsest of 1 s ... 1 us that divides every stamp [us] (1000: millisecond stamps).
     median_interval_ms : float
@@ -471,15 +529,67 @@ def stamp_resolution_ns(t_ns: np.ndarray) -> int:
     return 1
 
 
+#: Samples on each side of a possible break of a stretch whose median offsets from a
+#: steady clock are compared (:func:`_steady_stretches`).
+_LEVEL_WINDOW = 15
+
+
 def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
     """Start and end (exclusive) indices of the stretches of steady sampling.
 
-    A stretch breaks where a step is under half or over 1.5 times ``period`` (a dropped
-    sample, a gap, a reset of the logger).
+    A stretch breaks where the offset of the stamps from a steady clock,
+    ``r_i = t_i - t_0 - i P``, changes for good by more than half a period: a dropped
+    sample, a gap, a reset of the logger (each moves every later offset by whole
+    periods).  A stamp that is off on its own does not break it: a logger that reads
+    its clock late (format part C) writes single steps anywhere from near 0 to near
+    2 ``P`` and a rule on single steps (the rule used before: a step under 0.5 or over
+    1.5 ``P``) broke such a log into hundreds of stretches too short to regularise
+    (found by a recorder written independently of our simulator: stamps up to 4 ms
+    late on a 5 ms log lost 10 of 12 curves).  So the offset level on each side of
+    every sample is the median of ``r`` over :data:`_LEVEL_WINDOW` samples; where the
+    levels differ by more than ``P / 2`` a break lies nearby, and it is placed, within
+    that stretch of candidates, where splitting the samples between the two levels
+    costs least (sum of absolute deviations; exact for exact stamps).  Two breaks
+    closer than about half the window merge into one: the few samples between them
+    then sit one period off and are dropped as stamp outliers by
+    :func:`decide_time_base`.  Logs shorter than twice the window keep the rule on
+    single steps.
     """
+    t = np.asarray(t, dtype=np.int64)
+    n = len(t)
     d = np.diff(t)
-    brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
-    return np.concatenate([[0], brk]), np.concatenate([brk, [len(t)]])
+    w = _LEVEL_WINDOW
+    if n < 2 * w + 2:
+        brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
+        return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
+    r = (t - t[0]).astype(np.float64) - np.arange(n) * period
+    m = median_filter(r, size=w, mode="nearest")     # centred medians
+    h = w // 2
+    i = np.arange(1, n)
+    # level over the w samples ending at i-1 and over the w starting at i
+    jump = m[np.minimum(i + h, n - 1)] - m[np.maximum(i - 1 - h, 0)]
+    cand = np.zeros(n, bool)
+    cand[1:] = np.abs(jump) > 0.5 * period
+    if not cand.any():
+        return np.array([0]), np.array([n])
+    edge = np.diff(np.concatenate([[0], cand.view(np.int8), [0]]))
+    rs, re_ = np.flatnonzero(edge == 1), np.flatnonzero(edge == -1)   # runs [rs, re_)
+    idx = np.flatnonzero(cand)
+    reg = np.repeat(np.arange(len(rs)), re_ - rs)
+    left = m[np.maximum(rs - 1 - h, 0)][reg]            # level before the run
+    right = m[np.minimum(re_ - 1 + h, n - 1)][reg]      # level after it
+    # cost of a break before idx[k]: the run's samples from k on at the right level
+    g = np.abs(r[idx] - right) - np.abs(r[idx] - left)
+    off = np.concatenate([[0], np.cumsum(re_ - rs)])
+    cs = np.concatenate([[0.0], np.cumsum(g)])
+    gain = cs[:-1] - cs[off[:-1]][reg]     # what the run's samples before k would add
+    total = cs[off[1:]] - cs[off[:-1]]     # a break after the run: all samples left
+    best = np.maximum.reduceat(gain, off[:-1])
+    pos = np.arange(len(idx))
+    first = np.minimum.reduceat(np.where(gain >= best[reg], pos, len(idx)), off[:-1])
+    brk = np.where(total > best, re_, idx[np.minimum(first, len(idx) - 1)])
+    brk = np.unique(brk[(brk >= 1) & (brk < n)])
+    return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
 
 
 def count_timing_residual(t_ns: np.ndarray, counts: np.ndarray, pulses: bool = False):
@@ -727,7 +837,18 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             tb.method = "regularised" if w > 0 and not np.array_equal(out, t) else "as_written"
             tb.units_regularised = n_seg if tb.method == "regularised" else 0
         elif tb.n_evidence < _MIN_EVIDENCE:
-            out = t
+            # no evidence in the counts (a standing train, or an encoder too coarse for
+            # _MIN_PULSES between samples); but stamps on 0.1 ms or coarser whose steps
+            # vary cannot be exact, and where a steady clock explains every one of them
+            # to its resolution they are a steady clock read coarsely (a 200 pulses/rev
+            # train wheel stamped to the millisecond lost every curve as written)
+            res = float(stamp_resolution_ns(t))
+            coarse = (res >= 1e5 and bool(np.any(d != int(period)))
+                      and np.count_nonzero(np.abs(t_reg - t) > 1.5 * res) <= 0.05 * len(t))
+            out = t_reg if coarse else t
+            if coarse:
+                tb.decided_by, tb.method = "coarse_stamps", "regularised"
+                tb.units_regularised = n_seg
         else:
             tb.decided_by = "data"
             log_reg = tb.residual_regularised_us < _REGULARISE_GAIN * tb.residual_raw_us
@@ -745,7 +866,32 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
                     | (np.bincount(seg, minlength=n_seg) < 20))   # too few to tell
             steps_vary = np.bincount(seg[1:], weights=(np.diff(t) != int(period)),
                                      minlength=n_seg) > 0
-            sel = np.where(reg, True, np.where(raw, False, log_reg | (~fine & steps_vary)))
+            # ... but only where regularising moves the stamps by no more than their
+            # resolution, as reading a steady clock coarsely does: irregular samples
+            # stamped coarsely (polling, millisecond stamps) move by the polling error,
+            # several resolutions, and are wrong under both bases; as written they
+            # keep only the rounding (found by an independently written recorder)
+            res_unit = np.full(n_seg, 1e5)          # each unit's own resolution
+            for res in _RESOLUTIONS_NS[::-1]:
+                if res > 1e5:
+                    off_grid = np.bincount(seg, weights=(t % res != 0), minlength=n_seg)
+                    res_unit[off_grid == 0] = res
+            moved = np.bincount(seg, weights=np.abs(t_reg - t) > 1.5 * res_unit[seg],
+                                minlength=n_seg)
+            coarse_read = moved <= 0.05 * np.bincount(seg, minlength=n_seg)
+            # a tie in the robust sizes can hide a tail: a steady clock of which one read
+            # in ten comes late leaves the median residual at the quantisation under
+            # both bases, but only the regularised one puts those counts on their line
+            # (as written they must be dropped, and a burst of them is not found)
+            thr = max(_OUTLIER_MIN_S, _OUTLIER_FACTOR * min(
+                tb.residual_raw_us, tb.residual_regularised_us) * 1e-6)
+            with np.errstate(invalid="ignore"):
+                far_raw = np.bincount(segs, weights=np.abs(e_raw) > thr, minlength=n_seg)
+                far_reg = np.bincount(segs, weights=np.abs(e_reg) > thr, minlength=n_seg)
+            n_res = np.bincount(segs, weights=np.isfinite(e_raw), minlength=n_seg)
+            tail = (far_raw >= 0.01 * n_res) & (3 * far_reg < far_raw)
+            sel = np.where(reg, True, np.where(
+                raw, False, log_reg | tail | (~fine & steps_vary & coarse_read)))
             out = _keep_order(np.where(sel[seg], t_reg, t), t)
             tb.units_regularised = int(sel.sum())
             tb.method = ("regularised" if sel.all() else
@@ -935,6 +1081,43 @@ def counter_speed(grid_ns, t_ns, unwrapped, m_per_pulse, cfg: Config, windows_s=
             v[a:b] = _savgol(counts, w, cfg.speed_polyorder, cfg.fs_hz, deriv=1) * m_per_pulse
         out.append(v)
     return out if windows_s is not None else out[0]
+
+
+#: Fewest pulses of the train wheel encoder the train speed's Savitzky-Golay window
+#: holds (:func:`train_speed_window`), and the longest it grows to [s].
+_TRAIN_MIN_PULSES = 1000
+_TRAIN_WINDOW_MAX_S = 0.501
+
+
+def train_speed_window(t_ns: np.ndarray, unwrapped: np.ndarray, cfg: Config) -> float:
+    """Savitzky-Golay window [s] of the train speed, from the encoder's pulse rate.
+
+    ``Config.speed_window_s`` (101 ms) holds ~3,900 pulses of the contract's example
+    encoder (5000 pulses/rev, 0.92 m wheel) at 80 km/h, and the quantisation of the
+    count is invisible.  A coarser train wheel encoder is inside the contract: at 100
+    pulses/rev the same window holds 78 pulses and the slip error p95 came out 0.36 %
+    (an audit; COF 0.014).  The train speed has no corner to keep sharp (unlike the
+    measuring wheel, thesis Fig. 5.18), so its window grows to hold
+    :data:`_TRAIN_MIN_PULSES` at the run's median moving pulse rate, up to
+    :data:`_TRAIN_WINDOW_MAX_S` (a quadratic over 0.5 s follows braking and
+    accelerating trains; the slip is formed against it).  Never shorter than
+    ``speed_window_s``: for the example encoder nothing changes down to 20 km/h.
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    c = np.asarray(unwrapped, dtype=np.float64)
+    ok = np.isfinite(c)
+    if ok.sum() < 3:
+        return cfg.speed_window_s
+    dt = np.diff(t[ok]) * 1e-9
+    dc = np.diff(c[ok])
+    moving = (dc > 0) & (dt > 0)
+    if moving.sum() < 10:
+        return cfg.speed_window_s
+    rate = float(np.median(dc[moving] / dt[moving]))     # pulses/s while moving
+    if not rate > 0:
+        return cfg.speed_window_s
+    return float(min(max(cfg.speed_window_s, _TRAIN_MIN_PULSES / rate),
+                     max(cfg.speed_window_s, _TRAIN_WINDOW_MAX_S)))
 
 
 def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int]:
@@ -1182,6 +1365,113 @@ def _interp_on_grid(n: int, fs: float, xp: np.ndarray, fp: np.ndarray, dtype=np.
     return out
 
 
+def _train_from_tacho(tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base, calib,
+                      cfg, notes):
+    """Train speed [m/s] and odometer distance [m] on the grid from ``tacho.log``.
+
+    The train wheel's pulse count differentiated (time base decided from the data,
+    :func:`decide_time_base`; window :func:`train_speed_window`), the odometer column
+    made monotonic; ``gap`` (the grid's gap mask) and ``time_base`` are updated.
+    Returns ``(v_train, distance, odo_t, odo)``: the last two the odometer's own samples
+    (stamps [ns], metres), along which the GPS positions are placed.
+    """
+    it, tt = clean_stamps(tacho, notes)
+    tt, keep, time_base["tacho.log"] = decide_time_base(
+        tt, [tacho.values["train_pulses"][it]], "tacho.log", cfg.stamp_window_s,
+        n_shared_stamps=_shared_stamps(tacho, ("train_pulses",)))
+    it = it[keep]
+    _note_outliers(time_base["tacho.log"], notes)
+    ttr, ctr = unwrap_counter(tt, tacho.values["train_pulses"][it], calib.train_m_per_pulse,
+                              max_v, notes, "tacho.log train_pulses")
+    w_train = train_speed_window(ttr, ctr, cfg)
+    if w_train > cfg.speed_window_s:
+        notes.append(f"train speed over {w_train * 1e3:.0f} ms (not "
+                     f"{cfg.speed_window_s * 1e3:.0f} ms): the train wheel encoder gives "
+                     f"fewer than {_TRAIN_MIN_PULSES} pulses in that window")
+    v_train = counter_speed(grid, ttr, ctr, calib.train_m_per_pulse, cfg, (w_train,))[0]
+    gap |= _gap_mask(grid, tt, max_gap_ns)
+    odo = tacho.values["distance_m"][it]
+    odo_t = tt
+    # the odometer never runs backwards: drop samples that break monotonicity
+    if len(odo) > 2:
+        dt = np.diff(odo_t) * 1e-9
+        jump = np.abs(np.diff(odo)) > max_v * dt + 1.0
+        badp = np.zeros(len(odo), bool)
+        badp[1:-1] = jump[:-1] & jump[1:]
+        if badp.any():
+            notes.append(f"tacho.log distance_m: {int(badp.sum())} glitch samples dropped")
+        odo, odo_t = odo[~badp], odo_t[~badp]
+    if len(odo) >= 2:
+        distance = _interp_on_grid(n, fs, (odo_t - t0) * 1e-9, np.maximum.accumulate(odo))
+    else:
+        distance = np.cumsum(np.nan_to_num(v_train)) / fs
+    return v_train, distance, odo_t, odo
+
+
+def _train_from_cor(v_cor, grid, spec, fs, notes):
+    """Train speed and odometer from the cor sensor, for a run without ``tacho.log``.
+
+    The contactless (cor) speed sensor measures the train speed independently of the
+    tacho (format A.5: "the cor sensor and the odometer are independent checks of
+    it"); where ``tacho.log`` is absent it stands in, and the odometer is its
+    integral.  ``speed_unreliable`` (tacho against cor) can then not be checked: a note
+    and the run's warning say so.  A run whose cor speed is unusable too fails.
+    """
+    if not np.isfinite(v_cor).any():
+        raise LogError(spec.log_path("tacho"), None,
+                       "file not found, and the cor sensor of counters.log gives no "
+                       "speed to stand in for it")
+    v_train = v_cor.astype(np.float64)
+    distance = np.cumsum(np.nan_to_num(v_train)) / fs
+    step = max(1, int(round(0.01 * fs)))           # the odometer at 100 Hz, as a tacho
+    odo_t, odo = grid[::step].copy(), distance[::step].copy()
+    notes.append("tacho.log absent: train speed and odometer from the cor sensor "
+                 "(counters.log cor_pulses); speed_unreliable not checked")
+    return v_train, distance, odo_t, odo
+
+
+#: Largest noise [% slip, robust sd] of the short-window slip for its maximum to be read
+#: as a cycle's ``slip_max_pct``: the maximum of noise of sd s is biased by about +2 s,
+#: and at 0.1 % that is about the corner rounding of the ``speed_window_s`` slip at
+#: common programmes (0.13-0.17 % slip), the error taken instead.  Seen: 0.01-0.06 %
+#: on our simulated runs and an independent recorder's at speed, 0.08-0.24 % at
+#: 5-20 km/h (the count's quantisation), 1.2 % for millisecond stamps of polled
+#: counters.
+_PEAK_SLIP_NOISE_PCT = 0.1
+
+
+def _usable_peak_slip(slip_peak, slip, cfg: Config, notes: list):
+    """The short-window slip, or None where it is too noisy to read a maximum from.
+
+    ``Config.peak_speed_window_s`` (31 ms) keeps the corner of the slip programme sharp
+    where the counts carry only their quantisation; where the pulse counts carry
+    timing noise (coarse stamps of irregular samples: a recorder written independently
+    of our simulator polled its counters and stamped them to the millisecond), the
+    maximum over a cycle of that noisy slip came out 2-3 % slip too high.  The noise is
+    measured from the data: the robust sd (1.4826 MAD) of the change of
+    ``slip_peak - slip`` from one peak window to the next over the run (the two differ
+    by noise, and near the corners by a slow, smooth sharpening), divided by sqrt(2).  Above
+    :data:`_PEAK_SLIP_NOISE_PCT` the maxima are read from the ``speed_window_s`` slip
+    (whose corner rounding is at most 0.38 % slip at 20 % in 1 s steps, see
+    ``Config.peak_speed_window_s``) and a note says so.
+    """
+    if slip_peak is None:
+        return None
+    step = max(1, int(round(cfg.peak_speed_window_s * cfg.fs_hz)))
+    d = np.diff(slip_peak[::step].astype(np.float64) - slip[::step])
+    d = d[np.isfinite(d)]
+    if d.size < 50:
+        return slip_peak
+    noise = float(1.4826 * np.median(np.abs(d - np.median(d)))) / np.sqrt(2.0)
+    if noise <= _PEAK_SLIP_NOISE_PCT:
+        return slip_peak
+    notes.append(f"slip_max from the {cfg.speed_window_s * 1e3:.0f} ms speed: the "
+                 f"{cfg.peak_speed_window_s * 1e3:.0f} ms speed is too noisy for it "
+                 f"({noise:.2f} % slip, limit {_PEAK_SLIP_NOISE_PCT} %: the wheel pulse "
+                 "counts carry timing noise, or too few pulses per window)")
+    return None
+
+
 def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
                 release: bool = False) -> SyncedRun:
     """Put all logs of one run on the common time base, calibrated and filtered.
@@ -1194,7 +1484,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     ----------
     spec : RunSpec
     logs : dict of str to LogTable
-        Keys ``adcs``, ``counters``, ``tacho`` (required), ``gps``, ``frames1..3``
+        Keys ``adcs``, ``counters``, ``tacho`` (required; ``tacho`` may be None, then
+        the cor sensor gives the train speed and odometer), ``gps``, ``frames1..3``
         (optional; absent or None).
     calib : Calibration
     cfg : Config
@@ -1306,34 +1597,14 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
         logs["counters"] = None
 
     tacho = logs["tacho"]
-    it, tt = clean_stamps(tacho, notes)
-    tt, keep, time_base["tacho.log"] = decide_time_base(
-        tt, [tacho.values["train_pulses"][it]], "tacho.log", cfg.stamp_window_s,
-        n_shared_stamps=_shared_stamps(tacho, ("train_pulses",)))
-    it = it[keep]
-    _note_outliers(time_base["tacho.log"], notes)
-    ttr, ctr = unwrap_counter(tt, tacho.values["train_pulses"][it], calib.train_m_per_pulse,
-                              max_v, notes, "tacho.log train_pulses")
-    v_train = counter_speed(grid, ttr, ctr, calib.train_m_per_pulse, cfg)
-    gap |= _gap_mask(grid, tt, max_gap_ns)
-    odo = tacho.values["distance_m"][it]
-    odo_t = tt
-    # the odometer never runs backwards: drop samples that break monotonicity
-    if len(odo) > 2:
-        dt = np.diff(odo_t) * 1e-9
-        jump = np.abs(np.diff(odo)) > max_v * dt + 1.0
-        badp = np.zeros(len(odo), bool)
-        badp[1:-1] = jump[:-1] & jump[1:]
-        if badp.any():
-            notes.append(f"tacho.log distance_m: {int(badp.sum())} glitch samples dropped")
-        odo, odo_t = odo[~badp], odo_t[~badp]
-    if len(odo) >= 2:
-        distance = _interp_on_grid(n, fs, (odo_t - t0) * 1e-9, np.maximum.accumulate(odo))
+    if tacho is None:
+        v_train, distance, odo_t, odo = _train_from_cor(v_cor, grid, spec, fs, notes)
     else:
-        distance = np.cumsum(np.nan_to_num(v_train)) / fs
-    del grid, ttr, ctr
-    if release:
+        v_train, distance, odo_t, odo = _train_from_tacho(
+            tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base, calib, cfg, notes)
         del tacho
+    del grid
+    if release:
         logs["tacho"] = None
 
     def slip_of(v_w):   # 100 (v_w - v_train) / v_train in float64, in place; then float32
@@ -1347,6 +1618,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     slip_peak = slip_of(v_wheel_peak)
     del v_wheel_peak
     slip = slip_of(v_wheel)
+    slip_peak = _usable_peak_slip(slip_peak, slip, cfg, notes)
     # speeds to float32 after the slip is formed in float64 (2e-6 m/s at 30 m/s)
     v_train, v_wheel = v_train.astype(np.float32), v_wheel.astype(np.float32)
 

@@ -203,10 +203,14 @@ CURVE_CLASSES: dict[str, CurveClass] = {
 DEFAULT_CLASS_MIX: tuple[str, ...] = ("High 1", "High 2", "High 3", "Medium", "Low")
 
 
-STAMP_KINDS: tuple[str, ...] = ("exact", "stamp_jitter", "sampling_jitter")
+STAMP_KINDS: tuple[str, ...] = ("exact", "stamp_jitter", "sampling_jitter", "late_reads")
 """How a log's stamps relate to its samples: ``exact`` (regular grid, exact stamps),
 ``stamp_jitter`` (regular grid, stamps off: reality ``time_jitter``),
-``sampling_jitter`` (irregular sample times, exact stamps: reality ``sampling_jitter``)."""
+``sampling_jitter`` (irregular sample times, exact stamps: reality ``sampling_jitter``),
+``late_reads`` (regular grid, a logger that reads its clock late: every stamp late by
+an exponential delay of mean 0.1-0.2 period, capped at 0.8 period; only by
+``NightSpec.log_stamps``, never drawn by the realities, so that other campaigns keep
+their random draws)."""
 STAMP_LOGS: tuple[str, ...] = ("adcs.log", "counters.log", "tacho.log", "wissel.gpslog")
 """The signal logs whose stamp kind and millisecond stamping can be chosen per run."""
 GPS_RATES_HZ: tuple[int, ...] = (2, 4, 5, 8, 10, 20, 25, 40, 50)

@@ -41,6 +41,12 @@ RECORDER_CASES: dict[str, dict] = {
         "counters.log": "sampling_jitter", "tacho.log": "stamp_jitter"}},
     "stamp-jitter counters, sampling tacho": {"log_stamps": {
         "counters.log": "stamp_jitter", "tacho.log": "sampling_jitter"}},
+    # a logger that reads its clock late, up to 0.8 of a period (single steps of 0.2 to
+    # 1.8 periods): found by a recorder written independently of this simulator
+    "late reads: counters and tacho": {"log_stamps": {
+        "counters.log": "late_reads", "tacho.log": "late_reads"}},
+    "late-read counters, sampling tacho": {"log_stamps": {
+        "counters.log": "late_reads", "tacho.log": "sampling_jitter"}},
 }
 
 #: Per-run recorder settings of the ``everything`` case (run index -> settings).

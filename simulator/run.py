@@ -484,6 +484,15 @@ def simulate_run(cfg: SimConfig, spec: RunSpec, rng: np.random.Generator) -> Run
             ap.add("time_jitter")
         elif plan["kind"] == "sampling_jitter":
             plan["jitter_us"] = round(plan["sigma_us"], 3)
+        elif plan["kind"] == "late_reads":
+            # a steady clock read late: each stamp is its sample time plus an
+            # exponential delay (mean U(0.1, 0.2) periods) capped at 0.8 period, so
+            # single steps run from 0.2 to 1.8 periods (order kept); jitter_us: the mean
+            mean = lr.uniform(0.1, 0.2) * 1e6 / rate
+            delay = np.minimum(lr.exponential(mean, len(us)), 0.8e6 / rate)
+            us = us + np.rint(delay).astype(np.int64)
+            plan["jitter_us"] = round(float(mean), 3)
+            ap.add("time_jitter")
         if is_signal and R.duplicated_stamps and len(sel) > 20:
             m = max(2, len(sel) // 20000)
             pos = np.sort(lr.choice(np.arange(5, len(sel) - 5), m, replace=False))

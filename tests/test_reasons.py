@@ -2,13 +2,13 @@
 
 ``classifier.csv`` lists a rejected cycle's reasons joined by ``;`` in the order of
 ``trispec.pipeline.cycles.REASON_ORDER`` (incomplete, data_gap, wheel_lifted, too_slow,
-speed_unreliable, force_saturated, slip_too_small, not_monotonic; fit_failed is added
-by the fit stage): every check that applies is listed, the first one is the primary
-reason.  A cycle cut by the start or end of the recording is ``incomplete`` first; the
-grid samples beyond the last (or before the first) stamp of ``counters.log`` and
-``tacho.log`` (NaN speeds, outside the logs' records) are not a ``data_gap`` and not a
-train ``too_slow``, and the slip amplitude of a cut traction half is not
-``slip_too_small``.
+speed_unreliable, force_saturated, slip_too_small, not_monotonic, half_slip_unmeasured;
+fit_failed is added by the fit stage): every check that applies is listed, the first one
+is the primary reason. A cycle cut by the start or end of the recording is
+``incomplete`` first; the grid samples beyond the last (or before the first) stamp of
+``counters.log`` and ``tacho.log`` (NaN speeds, outside the logs' records) are not a
+``data_gap`` and not a train ``too_slow``, and the slip amplitude of a cut traction half
+is not ``slip_too_small``.
 """
 
 from __future__ import annotations
@@ -177,3 +177,17 @@ def test_logs_that_do_not_overlap_in_time_are_said():
     assert w[1].startswith("gps.log") and "17 % overlap" in w[1]
     assert overlap_warnings({"adcs.log": (t0, t0 + 600 * s),
                              "tacho.log": (t0, t0 + 600 * s)}) == []
+
+
+def test_half_slip_unmeasured_comes_after_the_checks_and_before_the_fit():
+    """The classifier value is measured from a cycle that passed the data checks, and the
+    fit stage appends fit_failed last: half_slip_unmeasured lies between them.
+    """
+    from trispec.pipeline.cycles import REASON_ORDER
+    from trispec.pipeline.reasons import REASONS, check_reason
+
+    assert check_reason("half_slip_unmeasured") == "half_slip_unmeasured"
+    order = list(REASON_ORDER)
+    assert order.index("not_monotonic") < order.index("half_slip_unmeasured")
+    assert order[-2:] == ["half_slip_unmeasured", "fit_failed"]
+    assert all(isinstance(v, str) and v and "\n" not in v for v in REASONS.values())

@@ -1,0 +1,284 @@
+"""Stamps from loggers our simulator did not write at first (found by a recorder written
+independently from the contract, and by an audit of the time-base decision).
+
+* A steady clock read late: every stamp after its sample by a one-sided delay that
+  reaches most of a period, so single steps run from 0.2 to 1.8 periods.  The rule
+  on single steps broke such a log into hundreds of stretches too short to
+  regularise (10 of 12 curves lost); the offset level decides the stretches now, the
+  period of a stretch is fitted by least squares, the steady clock is smoothed over
+  5 s and moved to the lower edge of one-sided (late) stamp errors.
+* One read in ten late, the rest exact: the robust residual sizes tie, the tail
+  decides (regularised), instead of dropping the late samples one by one.
+* Irregular samples stamped to the millisecond: as written, never "regularised" by
+  the coarse-stamp rule (2-3 % slip error before).
+* The short-window slip is not read for ``slip_max_pct`` where it is noise.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from test_time_base import M_PER_PULSE, T0_NS, revolutions_pulses, speed, speed_error
+from trispec.pipeline.config import Config
+from trispec.pipeline.sync import (
+    _steady_stretches,
+    _usable_peak_slip,
+    decide_time_base,
+    regularise_stamps,
+)
+
+PERIOD = 5e-3
+
+
+def late_log(seed=0, n=12_000, mean=0.8e-3, cap=4e-3, frac=1.0, drops=()):
+    """(stamps_ns, counts, true times): a 200 Hz counter read late (one-sided delays)."""
+    rng = np.random.default_rng(seed)
+    keep = np.ones(n, bool)
+    keep[list(drops)] = False
+    t_true = (np.arange(n) * PERIOD)[keep]
+    delay = np.minimum(rng.exponential(mean, len(t_true)), cap)
+    delay = np.where(rng.random(len(t_true)) < frac, delay, rng.uniform(0, 20e-6, len(t_true)))
+    us = np.rint((t_true + delay) * 1e6).astype(np.int64)
+    counts = (np.floor(revolutions_pulses(t_true)).astype(np.int64) + 4_294_000_000) % 2**32
+    return T0_NS + us * 1000, counts, t_true
+
+
+def test_late_reads_make_no_false_stretch_breaks_and_real_ones_are_found():
+    drops = (2000, 2001, 5000, 9000)                 # a 2-sample and two 1-sample drops
+    t_ns, _, t_true = late_log(drops=drops)
+    starts, ends = _steady_stretches(t_ns, float(np.median(np.diff(t_ns))))
+    # the breaks are at the first sample after each drop (index in the written log)
+    expected = np.array([2000, 4998, 8997])
+    assert len(starts) == 4, starts
+    assert np.all(np.abs(starts[1:] - expected) <= 1), starts
+    # the rule on single steps, as before, would break it at hundreds of places
+    d = np.diff(t_ns)
+    period = np.median(d)
+    assert np.count_nonzero((d < 0.5 * period) | (d > 1.5 * period)) > 300
+
+
+def test_exact_stamps_with_drops_break_exactly_at_the_drops():
+    t_ns, _, _ = late_log(mean=0.0, cap=0.0, drops=(100, 7000, 7001))
+    starts, _ = _steady_stretches(t_ns, float(np.median(np.diff(t_ns))))
+    assert starts.tolist() == [0, 100, 6999]
+
+
+@pytest.mark.parametrize("mean, cap", [(0.8e-3, 4e-3), (0.3e-3, 2.5e-3)])
+def test_a_clock_read_late_is_regularised_to_the_true_times(mean, cap):
+    t_ns, counts, t_true = late_log(mean=mean, cap=cap, drops=(3000, 8000))
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
+    assert tb.method == "regularised", tb.summary()
+    assert keep.all(), tb.n_outliers                  # no sample dropped as an outlier
+    err = (out - T0_NS) * 1e-9 - t_true
+    # the mean delay is taken out (one-sided errors: the lower edge), little is left
+    assert abs(np.mean(err)) < 40e-6, np.mean(err)
+    assert np.std(err) < 60e-6, np.std(err)
+    v_err = speed_error(out, counts, t_true)
+    assert v_err < 0.2 * speed_error(t_ns, counts, t_true), v_err
+    assert v_err < 0.01, v_err
+
+
+def test_symmetric_stamp_error_keeps_the_mean():
+    """Rounding and symmetric jitter are not shifted (no late-read offset)."""
+    rng = np.random.default_rng(3)
+    n = 8000
+    t_true = np.arange(n) * PERIOD
+    us = np.rint(t_true * 1e6).astype(np.int64) + rng.integers(-400, 401, n)
+    t_ns = T0_NS + us * 1000
+    reg = regularise_stamps(t_ns, 5.0)
+    assert abs(np.mean((reg - T0_NS) * 1e-9 - t_true)) < 10e-6
+
+
+def test_one_late_read_in_ten_is_regularised_not_dropped():
+    t_ns, counts, t_true = late_log(seed=5, mean=1.0e-3, cap=3e-3, frac=0.1)
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
+    # the median residuals tie (most reads are on time); the tail decides
+    assert tb.residual_regularised_us > 0.6 * tb.residual_raw_us, tb.summary()
+    assert tb.method == "regularised", tb.summary()
+    assert keep.all()
+    assert speed_error(out, counts, t_true) < 0.01
+
+
+def test_polled_samples_stamped_to_the_millisecond_stay_as_written():
+    rng = np.random.default_rng(7)
+    n = 12_000
+    t_true = np.cumsum(rng.uniform(2e-3, 8e-3, n))      # polling every 2-8 ms
+    us = (np.floor(t_true * 1e3).astype(np.int64)) * 1000   # millisecond stamps
+    t_ns = T0_NS + us * 1000
+    counts = (np.floor(revolutions_pulses(t_true)).astype(np.int64) + 4_294_000_000) % 2**32
+    uniq = np.concatenate([[True], np.diff(t_ns) > 0])
+    t_ns, counts, t_true = t_ns[uniq], counts[uniq], t_true[uniq]
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
+    assert tb.method == "as_written", tb.summary()
+    assert np.array_equal(out, t_ns[keep])
+    assert tb.warnings()                 # wrong under both bases: said, not hidden
+
+
+def _slip_pair(noise_pct, seed=0, n=200_000):
+    rng = np.random.default_rng(seed)
+    slip = np.float32(10.0) * np.sin(np.arange(n) * 2 * np.pi / 6000).astype(np.float32)
+    peak = slip + rng.normal(0.0, noise_pct, n).astype(np.float32)
+    return peak, slip
+
+
+def test_noisy_short_window_slip_is_not_read_for_the_maximum():
+    cfg = Config()
+    notes = []
+    peak, slip = _slip_pair(1.0)
+    assert _usable_peak_slip(peak, slip, cfg, notes) is None
+    assert notes and "too noisy" in notes[0]
+    notes = []
+    peak, slip = _slip_pair(0.02)
+    assert _usable_peak_slip(peak, slip, cfg, notes) is peak
+    assert not notes
+
+
+def test_late_reads_end_to_end(tmp_path):
+    """A simulated run whose counters.log and tacho.log are read late (the simulator's
+    ``late_reads`` stamp kind): every valid curve found, COF and slip as with exact
+    stamps, no warning."""
+    from click.testing import CliRunner
+
+    from trispec.cli import cli
+    from trispec.simulator import simulate_campaign
+    from trispec.simulator.matrix import robustness_config
+    from truth_compare import match, metrics
+
+    cfg = robustness_config("recorder:late reads: counters and tacho", duration_s=60.0)
+    sim = simulate_campaign(tmp_path / "sim", cfg)
+    truth_runs = (sim.truth_dir / "runs.csv").read_text()
+    assert "late_reads" in truth_runs
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["run", str(sim.campaign_dir), "-o", str(out), "-q",
+                                   "--skip", "pictures,clips,mcap,report,rheology"])
+    assert res.exit_code == 0, res.output
+    fig = metrics(match(out / "classifier.csv", sim.truth_dir))
+    assert fig["found_valid_fraction"] >= 0.98, fig
+    assert fig["false_valid"] == 0, fig
+    assert fig["cof_err_p95"] <= 0.01, fig
+    assert fig["slip_err_p95"] <= 0.1, fig
+    assert "WARNING" not in res.output, res.output
+
+
+def _coarse_train_campaign(tmp_path, ppr, ms_tacho):
+    import dataclasses
+
+    from trispec.simulator import simulate_campaign
+    from trispec.simulator.config import SimConfig
+
+    cfg = SimConfig.from_options(nights=1, runs_per_night=1, duration_s=75.0, video=False,
+                                 realities="vibration_noise,spikes,zero_drift", seed=3)
+    patch = {"calibration_override": {"train_wheel": {"encoder_pulses_per_rev": ppr}}}
+    if ms_tacho:
+        patch["millisecond_logs"] = {0: ("tacho.log",)}
+    night = dataclasses.replace(cfg.nights[0], **patch)
+    return simulate_campaign(tmp_path / "sim", dataclasses.replace(cfg, nights=(night,)))
+
+
+def _run(sim, tmp_path):
+    from click.testing import CliRunner
+
+    from trispec.cli import cli
+    from truth_compare import match, metrics
+
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["run", str(sim.campaign_dir), "-o", str(out), "-q",
+                                   "--skip", "pictures,clips,mcap,report,rheology"])
+    assert res.exit_code == 0, res.output
+    return out, metrics(match(out / "classifier.csv", sim.truth_dir)), res.output
+
+
+def test_coarse_train_encoder_stamped_to_the_millisecond(tmp_path):
+    """200 pulses/rev on the train wheel (15 pulses between tacho samples at 80 km/h:
+    no evidence in the counts) and millisecond tacho stamps: every curve was lost as
+    written; the coarse stamps are regularised for want of evidence now."""
+    import pandas as pd
+
+    sim = _coarse_train_campaign(tmp_path, 200, ms_tacho=True)
+    out, fig, _ = _run(sim, tmp_path)
+    assert fig["n_expected_valid"] >= 8, fig
+    assert fig["found_valid_fraction"] >= 0.98, fig
+    assert fig["false_valid"] == 0, fig
+    assert fig["cof_err_p95"] <= 0.01, fig
+    assert fig["slip_err_p95"] <= 0.3, fig
+    tb = pd.read_csv(out / "runs.csv")["time_base"].iloc[0]
+    assert "tacho.log: regularised by coarse_stamps" in tb, tb
+
+
+def test_coarse_train_encoder_gets_a_longer_train_speed_window(tmp_path):
+    """100 pulses/rev, exact stamps: the 101 ms window holds 78 pulses (slip error p95
+    0.36 % before); the train speed's window grows to hold 1000 pulses (up to 0.5 s)."""
+    sim = _coarse_train_campaign(tmp_path, 100, ms_tacho=False)
+    out, fig, _ = _run(sim, tmp_path)
+    assert fig["found_valid_fraction"] >= 0.98, fig
+    assert fig["slip_err_p95"] <= 0.15, fig
+    assert fig["cof_err_p95"] <= 0.012, fig
+    notes = json.loads(next(out.glob("*/*/run.json")).read_text())["notes"]
+    assert any("train speed over 501 ms" in n for n in notes), notes
+
+
+def test_train_speed_window_follows_the_pulse_rate():
+    from trispec.pipeline.sync import train_speed_window
+
+    cfg = Config()
+    t = T0_NS + np.arange(6000) * 10_000_000                # 100 Hz, 60 s
+    for ppr, expect in ((5000, cfg.speed_window_s), (500, None), (100, 0.501)):
+        per_m = ppr / (np.pi * 0.92)
+        c = np.floor(np.arange(6000) * 0.01 * 22.2 * per_m).astype(float)
+        w = train_speed_window(t, c, cfg)
+        if expect is None:
+            assert cfg.speed_window_s < w < 0.501
+            assert w == pytest.approx(1000 / (22.2 * per_m), rel=0.02)
+        else:
+            assert w == pytest.approx(expect)
+    standing = np.full(6000, 7.0)
+    assert train_speed_window(t, standing, cfg) == cfg.speed_window_s
+
+
+def test_no_evidence_with_coarse_regular_stamps_is_regularised():
+    rng = np.random.default_rng(2)
+    n = 3000
+    t_true = np.arange(n) * 9.9993e-3 + 0.37e-3              # 100 Hz, off the ms
+    us = ((np.rint(t_true * 1e6).astype(np.int64) + rng.integers(0, 1000, n)) // 1000) * 1000
+    t_ns = T0_NS + us * 1000
+    counts = np.floor(t_true * 1500.0).astype(np.int64)     # 15 pulses per sample
+    out, keep, tb = decide_time_base(t_ns, [counts], "tacho.log")
+    assert tb.decided_by == "coarse_stamps" and tb.method == "regularised", tb.summary()
+    assert np.std((out - T0_NS) * 1e-9 - t_true) < 0.25 * np.std(us * 1e-6 - t_true)
+    # the same stamps with a standing train: nothing to regularise for, but no harm
+    # either; exact fine stamps stay as written
+    fine = T0_NS + np.rint(t_true * 1e9).astype(np.int64) + rng.integers(0, 999, n) * 1000
+    out, keep, tb = decide_time_base(np.sort(fine), [counts], "tacho.log")
+    assert tb.decided_by == "no_evidence" and np.array_equal(out, np.sort(fine))
+
+
+def test_absent_tacho_log_is_replaced_by_the_cor_sensor(tmp_path):
+    """A run without tacho.log (a missing file, format part C): its curves from the cor
+    sensor's train speed and odometer, with a warning naming the file; a tacho.log
+    that is present but unusable still fails the run (tests/test_hostile*.py)."""
+    import pandas as pd
+
+    from trispec.simulator import simulate_campaign
+    from trispec.simulator.config import SimConfig
+
+    cfg = SimConfig.from_options(nights=1, runs_per_night=2, duration_s=60.0, video=False,
+                                 realities="vibration_noise,spikes,zero_drift", seed=4)
+    sim = simulate_campaign(tmp_path / "sim", cfg)
+    victim = sorted(sim.campaign_dir.rglob("tacho.log"))[0]
+    victim.unlink()
+    out, fig, output = _run(sim, tmp_path)
+    assert fig["found_valid_fraction"] >= 0.98, fig
+    assert fig["false_valid"] == 0, fig
+    assert fig["cof_err_p95"] <= 0.01, fig
+    assert fig["slip_err_p95"] <= 0.3, fig
+    assert "WARNING" in output and "cor sensor" in output and "tacho.log" in output, output
+    runs = pd.read_csv(out / "runs.csv", dtype=str).fillna("")
+    row = runs[runs["run"] == victim.parent.name].iloc[0]
+    assert row["status"] == "ok" and "absent" in row["log_issues"], row.to_dict()
+    # positions still come from the GPS, placed along the cor odometer
+    cl = pd.read_csv(out / "classifier.csv", dtype={"run": str})
+    mine = cl[cl["run"] == victim.parent.name]
+    assert len(mine) >= 5 and mine["lat"].notna().all()
