@@ -165,6 +165,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         # each one as soon as it is on the grid)
         synced = synchronise(spec, logs, calib, cfg, release=True)
         res.notes = list(synced.notes)
+        sync_warnings = list(synced.warnings)
         gps = logs.get("gps")
         del logs
         release_free_memory()
@@ -177,6 +178,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.time_base = {k: tb.as_dict() for k, tb in time_base.items()}
         res.warnings = run_warnings([c.row for c in cycles], time_base)
         res.warnings += overlap_warnings(spans)
+        res.warnings += sync_warnings
         if isinstance(meta, dict) and meta.get("_error"):
             res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
         if str(issues.get("tacho.log", "")).startswith("absent"):

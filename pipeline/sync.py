@@ -197,6 +197,7 @@ class SyncedRun:
     fx_up_zero_n: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     time_base: dict = dataclasses.field(default_factory=dict)
     slip_peak_pct: np.ndarray | None = None
+    warnings: list = dataclasses.field(default_factory=list)
 
     def __len__(self) -> int:
         return len(self.fx_n)
@@ -257,7 +258,7 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     t = np.asarray(t_ns, dtype=np.int64)
     if len(t) < 8 or window_s <= 0:
         return t
-    period = float(np.median(np.diff(t)))
+    period = steady_period_ns(t)
     if not period > 0:
         return t
     starts, ends = _steady_stretches(t, period)
@@ -295,7 +296,7 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     out = ideal + np.rint(mean_r).astype(np.int64)
     short = (n < 8)
     out[short] = t[short]
-    out += _late_read_offset(t, out, ~short)
+    out[~short] += _late_read_offset(t, out, ~short)
     # never reorder: where a regularised stamp meets or passes its neighbour (at a
     # stretch boundary, next to a raw stamp), both keep their stamps as written
     out = _keep_order(out, t)
@@ -529,6 +530,23 @@ def stamp_resolution_ns(t_ns: np.ndarray) -> int:
     return 1
 
 
+def steady_period_ns(t_ns: np.ndarray) -> float:
+    """The sampling period [ns] of a log, robust to coarse stamps, jitter and drops.
+
+    The median over the log of the mean step across 256 samples,
+    ``(t[i + 256] - t[i]) / 256`` (fewer for short logs): the median of single steps is
+    a whole number of stamp ticks (a 240 Hz log stamped to the millisecond gives
+    4 ms, 4 % off, and the stretches of :func:`_steady_stretches` then flickered at
+    every sample), and a mean over all steps counts gaps.  A span holding a drop or a
+    gap is an outlier of the median.
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    if len(t) < 3:
+        return float(np.median(np.diff(t))) if len(t) == 2 else np.nan
+    k = int(min(256, max(1, (len(t) - 1) // 4)))
+    return float(np.median((t[k:] - t[:-k]) / k))
+
+
 #: Samples on each side of a possible break of a stretch whose median offsets from a
 #: steady clock are compared (:func:`_steady_stretches`).
 _LEVEL_WINDOW = 15
@@ -574,6 +592,31 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
         return np.array([0]), np.array([n])
     edge = np.diff(np.concatenate([[0], cand.view(np.int8), [0]]))
     rs, re_ = np.flatnonzero(edge == 1), np.flatnonzero(edge == -1)   # runs [rs, re_)
+    # a run of candidates much longer than the window is no single break but unsteady
+    # sampling (the rate changes without a gap, every other sample dropped, polling):
+    # there the rule on single steps cuts, as it did before, and no stretch spans two
+    # rates (a stretch over both was warped into one steady clock by 0.8 s)
+    long_run = (re_ - rs) > 2 * w
+    step_brk = np.zeros(n, bool)
+    step_brk[1:] = (d < 0.5 * period) | (d > 1.5 * period)
+    in_long = np.zeros(n, bool)
+    if long_run.any():
+        cover = np.zeros(n + 1, np.int64)
+        np.add.at(cover, rs[long_run], 1)
+        np.add.at(cover, re_[long_run], -1)
+        in_long = np.cumsum(cover[:-1]) > 0
+        # the last sample of a long run ends it as well: the steady part after it
+        # starts a stretch of its own
+    long_brk = np.flatnonzero(step_brk & in_long)
+    bounds = np.concatenate([rs[long_run], re_[long_run]])
+    rs, re_ = rs[~long_run], re_[~long_run]
+    if not len(rs):
+        brk = np.unique(np.concatenate([long_brk, bounds]))
+        brk = brk[(brk >= 1) & (brk < n)]
+        return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
+    cand = np.zeros(n, bool)
+    for a_, b_ in zip(rs, re_, strict=True):   # one slice per short run, not per sample
+        cand[a_:b_] = True
     idx = np.flatnonzero(cand)
     reg = np.repeat(np.arange(len(rs)), re_ - rs)
     left = m[np.maximum(rs - 1 - h, 0)][reg]            # level before the run
@@ -588,7 +631,8 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     pos = np.arange(len(idx))
     first = np.minimum.reduceat(np.where(gain >= best[reg], pos, len(idx)), off[:-1])
     brk = np.where(total > best, re_, idx[np.minimum(first, len(idx) - 1)])
-    brk = np.unique(brk[(brk >= 1) & (brk < n)])
+    brk = np.unique(np.concatenate([brk, long_brk, bounds]))
+    brk = brk[(brk >= 1) & (brk < n)]
     return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
 
 
@@ -811,7 +855,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
         # the evidence is gathered under an override too: the warnings then say when
         # the data contradict it
         t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S)
-        starts, ends = _steady_stretches(t, period)
+        starts, ends = _steady_stretches(t, steady_period_ns(t))
         # decision units: the steady stretches cut into blocks of _DECISION_BLOCK_S
         k = np.arange(len(t)) - np.repeat(starts, ends - starts)
         block = max(4 * _MIN_EVIDENCE, int(round(_DECISION_BLOCK_S * 1e9 / period)))
@@ -1408,20 +1452,43 @@ def _train_from_tacho(tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base,
     return v_train, distance, odo_t, odo
 
 
-def _train_from_cor(v_cor, grid, spec, fs, notes):
+def _train_from_cor(v_cor, v_wheel, grid, spec, fs, notes, warnings_out):
     """Train speed and odometer from the cor sensor, for a run without ``tacho.log``.
 
     The contactless (cor) speed sensor measures the train speed independently of the
     tacho (format A.5: "the cor sensor and the odometer are independent checks of
     it"); where ``tacho.log`` is absent it stands in, and the odometer is its
-    integral.  ``speed_unreliable`` (tacho against cor) can then not be checked: a note
-    and the run's warning say so.  A run whose cor speed is unusable too fails.
+    integral.  ``speed_unreliable`` (tacho against cor) can then not be checked, so
+    the cor speed is checked against the measuring wheel instead, wherever that runs
+    faster than 2 m/s (pressed on the rail it rolls at the train speed within the
+    slip programme, +-20 %): where they differ by more than 30 % (a dead or frozen
+    cor sensor) the train speed is unknown, the slip there is NaN and no cycle is
+    cut there, and a warning gives the seconds lost; where that is more than half of
+    the moving time, the run fails with that reason.
     """
     if not np.isfinite(v_cor).any():
         raise LogError(spec.log_path("tacho"), None,
                        "file not found, and the cor sensor of counters.log gives no "
                        "speed to stand in for it")
     v_train = v_cor.astype(np.float64)
+    moving = np.flatnonzero(np.isfinite(v_wheel) & (v_wheel > 2.0))
+    if moving.size > fs:                          # at least a second of motion
+        with np.errstate(invalid="ignore", divide="ignore"):
+            off = ~(np.abs(v_train[moving] / v_wheel[moving] - 1.0) <= 0.3)
+        lost_s, moving_s = off.sum() / fs, moving.size / fs
+        if off.sum() > 0.5 * moving.size:
+            raise LogError(spec.log_path("tacho"), None,
+                           f"file not found, and the cor sensor of counters.log, which "
+                           f"would stand in for it, differs from the measuring wheel by "
+                           f"more than 30 % over {lost_s:.0f} s of {moving_s:.0f} s "
+                           "with the wheel running")
+        if off.any():
+            v_train[moving[off]] = np.nan
+            warnings_out.append(
+                f"{spec.log_path('tacho')}: absent, and the cor sensor standing in for it "
+                f"differs from the measuring wheel by more than 30 % over {lost_s:.1f} s "
+                f"of {moving_s:.0f} s: no train speed, slip or cycles there; check "
+                "cor_pulses in counters.log")
     distance = np.cumsum(np.nan_to_num(v_train)) / fs
     step = max(1, int(round(0.01 * fs)))           # the odometer at 100 Hz, as a tacho
     odo_t, odo = grid[::step].copy(), distance[::step].copy()
@@ -1576,6 +1643,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
     cnt = logs["counters"]
     ic, tc = clean_stamps(cnt, notes)
     time_base = {}
+    sync_warnings = []
     tc, keep, time_base["counters.log"] = decide_time_base(
         tc, [cnt.values["wheel_pulses"][ic], cnt.values["cor_pulses"][ic]], "counters.log",
         cfg.stamp_window_s,
@@ -1598,7 +1666,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
 
     tacho = logs["tacho"]
     if tacho is None:
-        v_train, distance, odo_t, odo = _train_from_cor(v_cor, grid, spec, fs, notes)
+        v_train, distance, odo_t, odo = _train_from_cor(v_cor, v_wheel, grid, spec, fs,
+                                                        notes, sync_warnings)
     else:
         v_train, distance, odo_t, odo = _train_from_tacho(
             tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base, calib, cfg, notes)
@@ -1673,7 +1742,7 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
 
     return SyncedRun(spec, t0, fs, fx, fy, fz, fx_unf, saturated, gap, v_train, v_wheel,
                      v_cor, slip, distance, position, frames, notes, centres, fx_up_zero,
-                     time_base=time_base, slip_peak_pct=slip_peak)
+                     time_base=time_base, slip_peak_pct=slip_peak, warnings=sync_warnings)
 
 
 def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Position:

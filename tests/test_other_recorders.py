@@ -282,3 +282,91 @@ def test_absent_tacho_log_is_replaced_by_the_cor_sensor(tmp_path):
     cl = pd.read_csv(out / "classifier.csv", dtype={"run": str})
     mine = cl[cl["run"] == victim.parent.name]
     assert len(mine) >= 5 and mine["lat"].notna().all()
+
+
+def _ms_log(rate_hz, n, seed=0):
+    rng = np.random.default_rng(seed)
+    t_true = np.arange(n) / rate_hz + 0.37e-3
+    us = ((np.rint(t_true * 1e6).astype(np.int64) + rng.integers(0, 1000, n)) // 1000) * 1000
+    counts = (np.floor(revolutions_pulses(t_true)).astype(np.int64) + 4_294_000_000) % 2**32
+    return T0_NS + us * 1000, counts, t_true
+
+
+@pytest.mark.parametrize("rate", [120.0, 195.0, 240.0, 260.0])
+def test_millisecond_stamps_at_any_rate_are_regularised_in_few_stretches(rate):
+    """The median single step of millisecond stamps is a whole millisecond (4 ms at
+    240 Hz, 4 % off); the period for the stretches is the median over 256-sample spans,
+    so the log is not cut into hundreds of flickering stretches (a review: 4,700
+    samples dropped and 0.5 % slip error at 240 Hz)."""
+    from trispec.pipeline.sync import steady_period_ns
+
+    t_ns, counts, t_true = _ms_log(rate, 12_000)
+    assert steady_period_ns(t_ns) == pytest.approx(1e9 / rate, rel=2e-3)
+    out, keep, tb = decide_time_base(t_ns, [counts], "counters.log")
+    assert tb.method == "regularised", tb.summary()
+    assert tb.units <= 20, tb.summary()
+    assert keep.mean() > 0.999, tb.n_outliers
+    assert speed_error(out, counts, t_true[keep]) < 0.01
+
+
+def test_a_rate_change_without_a_gap_is_not_warped_into_one_clock():
+    """Every other sample dropped in the first half (10 ms steps, then 5 ms), exact
+    stamps: one run of level changes over the whole first half.  Cut by the single
+    steps there (as before), never one stretch over both rates (a review: the steady
+    clock of such a stretch moved stamps by up to 0.84 s)."""
+    n = 6000
+    t_true = np.arange(n) * PERIOD
+    keep = np.ones(n, bool)
+    keep[1:n // 2:2] = False
+    t_true = t_true[keep]
+    t_ns = T0_NS + np.rint(t_true * 1e9).astype(np.int64)
+    counts = (np.floor(revolutions_pulses(t_true)).astype(np.int64) + 4_294_000_000) % 2**32
+    reg = regularise_stamps(t_ns, 5.0)
+    assert np.max(np.abs(reg - t_ns)) < 100_000            # < 0.1 ms anywhere
+    out, keep2, tb = decide_time_base(t_ns, [counts], "counters.log")
+    err = (out - T0_NS) * 1e-9 - t_true[keep2]
+    assert np.max(np.abs(err)) < 1e-4, tb.summary()
+
+
+def test_absent_tacho_log_with_a_dead_cor_sensor(tmp_path):
+    """No tacho.log and a cor count that freezes: where the cor speed leaves the
+    measuring wheel's by more than 30 % the train speed is unknown, with a warning
+    that says how long; frozen from the start, the run fails naming both files."""
+    import shutil
+
+    from trispec.simulator import simulate_campaign
+    from trispec.simulator.config import SimConfig
+
+    cfg = SimConfig.from_options(nights=1, runs_per_night=1, duration_s=60.0, video=False,
+                                 realities="vibration_noise", seed=6)
+    sim = simulate_campaign(tmp_path / "sim", cfg)
+    run = next(sim.campaign_dir.rglob("counters.log")).parent
+    (run / "tacho.log").unlink()
+    counters = run / "counters.log"
+    original = counters.read_text()
+
+    def freeze(after_fraction):
+        lines = original.splitlines()
+        data = [i for i, ln in enumerate(lines) if ln and not ln.startswith("#")]
+        k = data[int(len(data) * after_fraction)]
+        frozen = lines[k].split("\t")[2]
+        for i in data[data.index(k):]:
+            f = lines[i].split("\t")
+            f[2] = frozen
+            lines[i] = "\t".join(f)
+        counters.write_text("\n".join(lines) + "\n")
+
+    freeze(0.8)                          # the last 12 s without a cor speed
+    out, fig, output = _run(sim, tmp_path)
+    assert "differs from the measuring wheel by more than 30 %" in output, output
+    assert fig["false_valid"] == 0, fig
+    assert fig["found_valid_fraction"] >= 0.6, fig          # the first 48 s kept
+    shutil.rmtree(out)
+    freeze(0.0)                          # dead from the start: the run fails
+    from click.testing import CliRunner
+
+    from trispec.cli import cli
+    res = CliRunner().invoke(cli, ["run", str(sim.campaign_dir), "-o", str(out), "-q",
+                                   "--skip", "pictures,clips,mcap,report,rheology"])
+    assert res.exit_code == 1
+    assert "tacho.log: file not found, and the cor sensor" in res.output, res.output
