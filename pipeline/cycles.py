@@ -182,8 +182,13 @@ def _line_zero(tt: np.ndarray, ss: np.ndarray) -> tuple[float, float]:
     return t_mean - float(ss.mean()) / slope, slope
 
 
-def _flank_zero(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float) -> float:
+def _flank_zero(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float,
+                rss: bool = False):
     """Zero crossing of a straight flank by a least-squares line.
+
+    With ``rss``, ``(zero, (sum of squared residuals / level_hi^2, count))``: how
+    straight the flank is in this variable (:func:`find_excursions` compares slip and
+    dv with it).
 
     ``t`` and ``s`` run from the peak outwards (``s`` positive on the excursion side).
     Used are the contiguous flank samples with ``level_lo <= |s| <= level_hi``: on this
@@ -202,30 +207,39 @@ def _flank_zero(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float) 
     near = np.zeros(len(a), bool)
     near[:end1] = (a[:end1] <= level_hi) & fin[:end1]
     if near.sum() < 5:
-        return np.nan
+        return (np.nan, (0.0, 0)) if rss else np.nan
     t_near = t[near].astype(float)
     z1, slope = _line_zero(t_near, sv[near])
+
+    def done(z, tt, ss, sl):
+        if not rss:
+            return z
+        if not np.isfinite(z) or sl == 0:
+            return z, (0.0, 0)
+        r = ss - sl * (tt - z)
+        return z, (float(r @ r) / level_hi ** 2, len(r))
+
     if end1 >= len(a) or not np.isfinite(z1) or slope == 0:
-        return z1
+        return done(z1, t_near, sv[near], slope)
     dead = 2 * level_lo / abs(slope)
     out = np.flatnonzero(a[end1:] >= level_lo)
     if not len(out):
-        return z1
+        return done(z1, t_near, sv[near], slope)
     exit_i = end1 + out[0]
     # the far side must come where the straight flank predicts it: -level_lo is
     # reached level_lo/|slope| after the zero
     predicted = z1 + np.sign(t[exit_i] - z1) * level_lo / abs(slope)
     if sv[exit_i] > 0 or abs(t[exit_i] - predicted) > 0.25 * dead + 10:
-        return z1
+        return done(z1, t_near, sv[near], slope)
     far_bad = np.flatnonzero((sv[exit_i:] < -level_hi) | (sv[exit_i:] > -level_lo * 0.5)
                              | ~fin[exit_i:])
     end2 = exit_i + (far_bad[0] if len(far_bad) else len(a) - exit_i)
     if end2 - exit_i < 5:
-        return z1
+        return done(z1, t_near, sv[near], slope)
     tt = np.concatenate([t_near, t[exit_i:end2].astype(float)])
     ss = np.concatenate([sv[near], sv[exit_i:end2]])
-    z, _ = _line_zero(tt, ss)
-    return z
+    z, sl = _line_zero(tt, ss)
+    return done(z, tt, ss, sl)
 
 
 def _flank_slope(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float) -> float:
@@ -247,8 +261,15 @@ def _flank_slope(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float)
     return abs(slope) if slope != 0 else np.nan
 
 
-def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
-                    ) -> list[_Excursion]:
+#: A flank votes for the variable (slip or dv) whose line residuals are below this
+#: fraction of the other's (:func:`find_excursions`) ...
+_STRAIGHTER = 0.5
+#: ... and slip is taken with at least this many votes (and twice those of dv).
+_MIN_VOTES = 3
+
+
+def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
+                    info: dict | None = None) -> list[_Excursion]:
     """Positive and negative slip excursions with their flank zero crossings.
 
     The excursions are found on the slip; the flank lines are fitted to the speed
@@ -257,11 +278,26 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
     ``dv / v_train`` bends where the train accelerates or brakes: a line through the
     bent slip flank misses the zero by tens of milliseconds at 0.8 m/s^2.
 
+    But a recorder may as well run its programme linear in slip (the contract says
+    only that slip rises and falls): then dv bends where the train accelerates, and
+    the dv lines missed the zeros by 13-24 ms, which moved the Fx zero by 12-33 N and
+    the COF by 9-21 % on the cycles of a station departure or stop (an independently
+    written recorder).  So the flanks are fitted in both, and the run takes the
+    variable in which its flanks are straighter: each flank whose squared residuals
+    about its line (relative to its 60 % level) are below :data:`_STRAIGHTER` of those
+    in the other variable votes for it, and slip is taken where it has at least
+    :data:`_MIN_VOTES` votes and more than twice those of dv (``info``: the variable
+    and the votes).  At constant speed the two are proportional and tie (no vote):
+    dv is kept.  A vote, not a sum: one odd flank near a standstill (residuals 10^4
+    times the others) must not decide a run.
+
     The rates of the flanks *in slip* (``slope_in``, ``slope_out`` [%/sample], least
     squares over the same 15-60 % of the slip peak, :func:`_flank_slope`) tell
     :func:`_pairs` how long the slip stays within ``+-slip_hysteresis_pct`` where it
     runs through zero from one excursion into the next.
     """
+    if info is None:
+        info = {}
     flank = slip if dv is None else dv
     fl = np.where(np.isfinite(flank), flank, 0.0)
     fs = cfg.fs_hz
@@ -269,6 +305,8 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
     finite = np.isfinite(slip)
     s = np.where(finite, slip, 0.0)
     out = []
+    raw = []            # per excursion: its zeros in dv and in slip, before the choice
+    votes = {"dv": 0, "slip": 0}
     min_len = int(0.2 * fs)
     n = len(s)
     for sign in (+1, -1):
@@ -294,18 +332,40 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None
             t_in = np.arange(peak, lo - 1, -1)[: peak - lo + 1]
             t_in = t_in[t_in >= lo]
             t_out = np.arange(peak, hi)
-            z_in = _flank_zero(t_in, sign * fl[t_in], 0.15 * pk, 0.6 * pk)
-            z_out = _flank_zero(t_out, sign * fl[t_out], 0.15 * pk, 0.6 * pk)
+            z_in, (e_in, _) = _flank_zero(t_in, sign * fl[t_in], 0.15 * pk, 0.6 * pk, True)
+            z_out, (e_out, _) = _flank_zero(t_out, sign * fl[t_out], 0.15 * pk, 0.6 * pk,
+                                            True)
             pk_s = float(seg.max())
+            zs_in, zs_out = z_in, z_out
+            if dv is not None:
+                zs_in, (f_in, _) = _flank_zero(t_in, sign * s[t_in], 0.15 * pk_s,
+                                               0.6 * pk_s, True)
+                zs_out, (f_out, _) = _flank_zero(t_out, sign * s[t_out], 0.15 * pk_s,
+                                                 0.6 * pk_s, True)
+                for z_d, z_s, e_d, e_s in ((z_in, zs_in, e_in, f_in),
+                                           (z_out, zs_out, e_out, f_out)):
+                    if np.isfinite(z_d) and np.isfinite(z_s):
+                        if e_s < _STRAIGHTER * e_d:
+                            votes["slip"] += 1
+                        elif e_d < _STRAIGHTER * e_s:
+                            votes["dv"] += 1
             r_in = _flank_slope(t_in, sign * slip[t_in], 0.15 * pk_s, 0.6 * pk_s)
             r_out = _flank_slope(t_out, sign * slip[t_out], 0.15 * pk_s, 0.6 * pk_s)
-            cut_in = a == 0 or not finite[max(a - 1, 0)] or (np.isfinite(z_in) and z_in < 0)
-            cut_out = b >= n or not finite[min(b, n - 1)] or (
-                np.isfinite(z_out) and z_out > n - 1)
-            cut_in = cut_in or not np.isfinite(z_in)
-            cut_out = cut_out or not np.isfinite(z_out)
-            out.append(_Excursion(sign, int(a), int(b), peak, z_in, z_out, bool(cut_in),
-                                  bool(cut_out), r_in, r_out))
+            raw.append((sign, int(a), int(b), peak, z_in, z_out, zs_in, zs_out, r_in, r_out))
+    use_slip = (dv is not None and votes["slip"] >= _MIN_VOTES
+                and votes["slip"] > 2 * votes["dv"])
+    info["flank_variable"] = "slip" if use_slip else ("dv" if dv is not None else "slip")
+    info["flank_votes"] = votes
+    for sign, a, b, peak, z_in, z_out, zs_in, zs_out, r_in, r_out in raw:
+        if use_slip:
+            z_in, z_out = zs_in, zs_out
+        cut_in = a == 0 or not finite[max(a - 1, 0)] or (np.isfinite(z_in) and z_in < 0)
+        cut_out = b >= n or not finite[min(b, n - 1)] or (
+            np.isfinite(z_out) and z_out > n - 1)
+        cut_in = cut_in or not np.isfinite(z_in)
+        cut_out = cut_out or not np.isfinite(z_out)
+        out.append(_Excursion(sign, a, b, peak, z_in, z_out, bool(cut_in),
+                              bool(cut_out), r_in, r_out))
     out.sort(key=lambda e: e.a)
     return out
 
@@ -487,13 +547,21 @@ class CycleCut:
     cycles: list
     fx_zero_n: np.ndarray
     wheel_down: np.ndarray
+    notes: list = dataclasses.field(default_factory=list)
 
 
 def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
     """Detect, correct and check the measuring cycles of a synchronised run."""
     fs = cfg.fs_hz
     n = len(run)
-    exc = find_excursions(run.slip_pct, cfg, run.v_wheel_ms - run.v_train_ms)
+    info = {}
+    exc = find_excursions(run.slip_pct, cfg, run.v_wheel_ms - run.v_train_ms, info)
+    cut_notes = []
+    if info.get("flank_variable") == "slip":
+        v = info["flank_votes"]
+        cut_notes.append("cycle flanks fitted in slip, not in v_wheel - v_train: "
+                         f"{v['slip']} flanks are straighter in slip, {v['dv']} in dv "
+                         "(a programme linear in slip)")
     wheel_down = wheel_down_mask(run, cfg)
     recorded = recorded_mask(run, cfg)
 
@@ -638,7 +706,7 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
             if b.start < end(a) - 0.05 * fs:
                 flag(a)
                 flag(b)
-    return CycleCut(cycles, fx_zero, wheel_down)
+    return CycleCut(cycles, fx_zero, wheel_down, cut_notes)
 
 
 

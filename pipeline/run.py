@@ -171,6 +171,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         release_free_memory()
         cut = cut_cycles(synced, cfg)
         cycles = cut.cycles
+        res.notes += cut.notes
         res.signals = export_signals(synced, cut, gps, cfg)
         time_base = synced.time_base
         del synced, cut, gps

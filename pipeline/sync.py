@@ -1272,6 +1272,33 @@ def _runs_of(mask: np.ndarray, min_len: int) -> np.ndarray:
     return np.cumsum(out[:-1], out=out[:-1]) > 0   # in place: no grid-long int64 sums
 
 
+#: Part of each end of a wheel-up stretch left out of its zero [s] (at most a quarter
+#: of the stretch): the lowering and lifting ramps of the rocker arm.
+_UP_MARGIN_S = 0.05
+
+
+def wheel_up_zeros(fz: np.ndarray, fx: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                   fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Amplifier zeros of Fz and Fx [N] in each wheel-up stretch ``[starts, ends)``.
+
+    The median over the stretch without :data:`_UP_MARGIN_S` at each end.  The
+    stretch is where the 50 ms running median of Fz is below a fifth of the loaded
+    level, so it holds the feet of the ramps on both sides; their mean (the rule
+    before) put the zero 2-4 % of the load too high where the wheel is lifted for
+    only 0.4-0.5 s between cycles (an independently written recorder with 0.25 s
+    ramps: ``normal_force_n`` 575-587 N for 600 N, every COF of those cycles 2-4 %
+    high).  One median per stretch (a stretch is seconds long: a loop over stretches,
+    not samples).
+    """
+    zf = np.empty(len(starts))
+    zx = np.empty(len(starts))
+    for k, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
+        m = min(int(round(_UP_MARGIN_S * fs)), (b - a) // 4)
+        zf[k] = float(np.median(fz[a + m:b - m]))
+        zx[k] = float(np.median(fx[a + m:b - m]))
+    return zf, zx
+
+
 def wheel_down_level(fz_n: np.ndarray, cfg: Config) -> float:
     """The run's loaded Fz level [N] (90th percentile of Fz above the minimum load)."""
     loaded = fz_n[fz_n > cfg.min_normal_load_n]
@@ -1702,10 +1729,9 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
             m = np.concatenate([[False], up_runs, [False]]).astype(np.int8)
             d = np.diff(m)
             s_idx, e_idx = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-            cs = cumsum0(forces["fz"])
-            zeros = (cs[e_idx] - cs[s_idx]) / (e_idx - s_idx)
+            zeros, fx_up_zero = wheel_up_zeros(forces["fz"], forces["fx"], s_idx, e_idx,
+                                               fs)
             centres = (s_idx + e_idx) / 2.0
-            del cs
             # minus the zero line, in place and chunk by chunk (no grid-long float64
             # temporaries: 3 x 86 MB for 3 h); each chunk is computed in float64 and
             # rounded to float32 as ``(fz - interp).astype(float32)`` would
@@ -1715,10 +1741,6 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
                 np.subtract(fz[a:a + len(k)], np.interp(k, centres, zeros),
                             out=fz[a:a + len(k)], casting="same_kind")
             del fz
-            cx = cumsum0(forces["fx"])
-            # Fx zero where the wheel is up: also a zero reference (no contact)
-            fx_up_zero = (cx[e_idx] - cx[s_idx]) / (e_idx - s_idx)
-            del cx
             notes.append(f"Fz zero re-estimated from {len(s_idx)} wheel-up stretches")
         else:
             centres, fx_up_zero = np.zeros(0), np.zeros(0)
@@ -1816,10 +1838,12 @@ def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Posit
         reach = min(reach, ext)
         if reach > 1.0:
             h = _heading(d, xs, ys, end, -sign)
+            kappa = _end_curvature(d, xs, ys, end, sign)
             step = np.linspace(0, reach, max(2, int(reach / 5.0)))[1:]
+            ex, ey = _arc(xs[end], ys[end], np.arctan2(h[1], h[0]), kappa, sign * step)
             knots_d.append(d[end] + sign * step)
-            knots_x.append(xs[end] + sign * step * h[0])
-            knots_y.append(ys[end] + sign * step * h[1])
+            knots_x.append(ex)
+            knots_y.append(ey)
             knots_s.append(np.full(len(step), 3, np.int8))
     if n_bridged:
         notes.append(f"wissel.gpslog: {n_bridged} GPS outage(s) bridged with the odometer")
@@ -1903,6 +1927,52 @@ def _heading(d, x, y, j, direction, span_m: float = 30.0) -> np.ndarray:
     v = np.array([x[b] - x[a], y[b] - y[a]])
     norm = np.hypot(*v)
     return v / norm if norm > 0 else np.array([1.0, 0.0])
+
+
+#: Track length [m] over which the curvature at an end of the fixes is measured, the
+#: least length of fixes it needs, and the tightest radius believed [m].
+_CURVE_SPAN_M = 150.0
+_CURVE_MIN_FIXES_M = 120.0
+_CURVE_MIN_RADIUS_M = 150.0
+
+
+def _end_curvature(d, x, y, end: int, sign: int) -> float:
+    """Track curvature [1/m] at an end of the fixes, towards increasing distance.
+
+    The change of the heading (30 m chords, :func:`_heading`) between the end and
+    :data:`_CURVE_SPAN_M` inwards, over the distance between them; 0 where the fixes
+    reach less than :data:`_CURVE_MIN_FIXES_M` inwards, clipped to
+    1/:data:`_CURVE_MIN_RADIUS_M`.  An outage that lasts to the end (or from the
+    start) of a run is extrapolated along this arc: a straight line left a 1500 m arc
+    by 120 m after 600 m (an independently written recorder; the bridged outages with
+    fixes on both sides were within 8 m).
+    """
+    if sign > 0:
+        j = int(np.searchsorted(d, d[end] - _CURVE_SPAN_M))
+        span = d[end] - d[j]
+    else:
+        j = int(np.searchsorted(d, d[end] + _CURVE_SPAN_M))
+        j = min(j, len(d) - 1)
+        span = d[j] - d[end]
+    if not span >= _CURVE_MIN_FIXES_M or j == end:
+        return 0.0
+    h_end = _heading(d, x, y, end, -sign)
+    h_in = _heading(d, x, y, j, -sign)
+    turn = np.arctan2(h_end[1], h_end[0]) - np.arctan2(h_in[1], h_in[0])
+    turn = (turn + np.pi) % (2 * np.pi) - np.pi
+    kappa = sign * turn / span
+    lim = 1.0 / _CURVE_MIN_RADIUS_M
+    return float(np.clip(kappa, -lim, lim))
+
+
+def _arc(x0: float, y0: float, theta: float, kappa: float, s: np.ndarray):
+    """Points at signed track distances ``s`` [m] along a circle (a line for kappa 0)
+    from ``(x0, y0)`` with heading ``theta`` [rad] towards increasing distance."""
+    s = np.asarray(s, dtype=float)
+    if abs(kappa) < 1e-9:
+        return x0 + s * np.cos(theta), y0 + s * np.sin(theta)
+    return (x0 + (np.sin(theta + kappa * s) - np.sin(theta)) / kappa,
+            y0 - (np.cos(theta + kappa * s) - np.cos(theta)) / kappa)
 
 
 @lru_cache(maxsize=1)

@@ -370,3 +370,95 @@ def test_absent_tacho_log_with_a_dead_cor_sensor(tmp_path):
                                    "--skip", "pictures,clips,mcap,report,rheology"])
     assert res.exit_code == 1
     assert "tacho.log: file not found, and the cor sensor" in res.output, res.output
+
+
+def _programme(linear_in, accel=0.8, v0=8.9, fs=1000.0, step=1.5, smax=10.0, cycles=3):
+    """(slip_pct, dv, true zero-crossing sample indices) of back-to-back cycles on a
+    train accelerating at ``accel`` m/s^2, the programme linear in slip or in dv."""
+    t = np.arange(int((cycles * 4 * step + 4.0) * fs)) / fs
+    v = v0 + accel * t
+    tc = (t - 2.0) % (4 * step)
+    inside = (t >= 2.0) & (t < 2.0 + cycles * 4 * step)
+    shape = np.interp(tc, step * np.arange(5), [0, 1, 0, -1, 0]) * inside
+    if linear_in == "slip":
+        slip = smax * shape
+        dv = v * slip / 100.0
+    else:                                     # linear in dv: amplitude set at v0
+        dv = v0 * smax / 100.0 * shape
+        slip = 100.0 * dv / v
+    zeros = (2.0 + 2 * step * np.arange(2 * cycles + 1)) * fs   # every zero crossing
+    return slip, dv, zeros
+
+
+@pytest.mark.parametrize("linear_in", ["slip", "dv"])
+def test_flank_zeros_follow_the_programme_on_an_accelerating_train(linear_in):
+    """The cycle flanks are fitted in the variable in which the run's flanks are
+    straighter: a programme linear in slip on a train leaving a station missed its
+    zeros by 13-24 ms in dv (Fx zero off by 12-33 N, COF by 9-21 %)."""
+    from trispec.pipeline.cycles import find_excursions
+
+    slip, dv, zeros = _programme(linear_in)
+    rng = np.random.default_rng(1)
+    noisy = slip + rng.normal(0, 0.005, len(slip))
+    info = {}
+    exc = find_excursions(noisy, Config(), dv + rng.normal(0, 0.0005, len(dv)), info)
+    assert info["flank_variable"] == linear_in, info
+    found = np.sort([z for e in exc for z in (e.zero_in, e.zero_out) if np.isfinite(z)])
+    err = [np.min(np.abs(found - z)) for z in zeros]
+    assert max(err) < 3.0, err                  # samples (ms) at 1 kHz
+
+
+def test_wheel_up_zero_leaves_out_the_ramps():
+    """A 0.4 s lift with 0.25 s ramps: the zero of Fz is the median of the stretch
+    without its ends, not its mean (which took in the ramp feet: the load 2-4 % low)."""
+    from trispec.pipeline.sync import wheel_up_zeros
+
+    fs = 1000.0
+    level, zero = 600.0, 7.0
+    t = np.arange(3000) / fs
+    down = np.clip(np.minimum((t - 0.2) / 0.25, 1.0), 0, 1)          # lowered by 0.45 s
+    lift = np.clip(np.abs(t - 1.5) / 0.25 - 0.8, 0, 1)                # up 1.3-1.7 s
+    fz = zero + level * down * lift
+    up = fz < zero + 0.2 * level
+    m = np.diff(np.concatenate([[0], up.view(np.int8), [0]]))
+    s_idx, e_idx = np.flatnonzero(m == 1), np.flatnonzero(m == -1)
+    inner = s_idx > 0                                                 # the lift itself
+    zf, zx = wheel_up_zeros(fz, np.zeros_like(fz), s_idx[inner], e_idx[inner], fs)
+    assert abs(zf[0] - zero) < 0.002 * level, zf
+    mean = fz[s_idx[inner][0]:e_idx[inner][0]].mean()
+    assert abs(mean - zero) > 0.01 * level          # what the mean gave
+
+
+@pytest.mark.parametrize("radius_m", [1500.0, -900.0, np.inf])
+def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
+    """GPS lost for the last 600 m of a run on an arc: the position is extrapolated along
+    the curvature of the last 150 m of fixes (a straight line was 120 m off on a
+    1500 m arc); on straight track it stays straight."""
+    from pathlib import Path
+
+    from trispec.ingest.readers import BadLines, LogTable
+    from trispec.pipeline.sync import _position
+
+    v = 25.0
+    t = np.arange(0, 80.0, 0.1)                       # 10 Hz GPS, 2 km of track
+    s = v * t
+    if np.isfinite(radius_m):
+        th = s / radius_m
+        x = 150_000 + radius_m * np.sin(th)
+        y = 460_000 + radius_m * (1 - np.cos(th))
+    else:
+        x, y = 150_000 + s, 460_000 + 0 * s
+    lost = s > s[-1] - 600.0
+    fix = np.where(lost, 0, 2)
+    xs, ys = np.where(lost, np.nan, x), np.where(lost, np.nan, y)
+    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
+    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
+                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
+                   np.arange(1, len(t) + 1), len(t), False, BadLines())
+    odo_t = T0_NS + np.rint(np.arange(0, 80.0, 0.01) * 1e9).astype(np.int64)
+    odo = v * np.arange(0, 80.0, 0.01)
+    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    px, py, src = pos.at(s[lost])
+    err = np.hypot(px - x[lost], py - y[lost])
+    assert (src == 3).all()                            # said: from the odometer
+    assert err.max() < 10.0, err.max()
