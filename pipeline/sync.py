@@ -1966,8 +1966,10 @@ def _end_curvature(d, x, y, end: int, sign: int) -> float:
 
 
 def _arc(x0: float, y0: float, theta: float, kappa: float, s: np.ndarray):
-    """Points at signed track distances ``s`` [m] along a circle (a line for kappa 0)
-    from ``(x0, y0)`` with heading ``theta`` [rad] towards increasing distance."""
+    """Points at signed track distances ``s`` [m] along a circle (a line for kappa 0).
+
+    From ``(x0, y0)`` with heading ``theta`` [rad] towards increasing distance.
+    """
     s = np.asarray(s, dtype=float)
     if abs(kappa) < 1e-9:
         return x0 + s * np.cos(theta), y0 + s * np.sin(theta)

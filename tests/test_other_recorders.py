@@ -21,7 +21,7 @@ import json
 import numpy as np
 import pytest
 
-from test_time_base import M_PER_PULSE, T0_NS, revolutions_pulses, speed, speed_error
+from test_time_base import T0_NS, revolutions_pulses, speed_error
 from trispec.pipeline.config import Config
 from trispec.pipeline.sync import (
     _steady_stretches,
