@@ -139,7 +139,8 @@ def test_noisy_short_window_slip_is_not_read_for_the_maximum():
 def test_late_reads_end_to_end(tmp_path):
     """A simulated run whose counters.log and tacho.log are read late (the simulator's
     ``late_reads`` stamp kind): every valid curve found, COF and slip as with exact
-    stamps, no warning."""
+    stamps, no warning.
+    """
     from click.testing import CliRunner
 
     from trispec.cli import cli
@@ -194,7 +195,8 @@ def _run(sim, tmp_path):
 def test_coarse_train_encoder_stamped_to_the_millisecond(tmp_path):
     """200 pulses/rev on the train wheel (15 pulses between tacho samples at 80 km/h:
     no evidence in the counts) and millisecond tacho stamps: every curve was lost as
-    written; the coarse stamps are regularised for want of evidence now."""
+    written; the coarse stamps are regularised for want of evidence now.
+    """
     import pandas as pd
 
     sim = _coarse_train_campaign(tmp_path, 200, ms_tacho=True)
@@ -210,7 +212,8 @@ def test_coarse_train_encoder_stamped_to_the_millisecond(tmp_path):
 
 def test_coarse_train_encoder_gets_a_longer_train_speed_window(tmp_path):
     """100 pulses/rev, exact stamps: the 101 ms window holds 78 pulses (slip error p95
-    0.36 % before); the train speed's window grows to hold 1000 pulses (up to 0.5 s)."""
+    0.36 % before); the train speed's window grows to hold 1000 pulses (up to 0.5 s).
+    """
     sim = _coarse_train_campaign(tmp_path, 100, ms_tacho=False)
     out, fig, _ = _run(sim, tmp_path)
     assert fig["found_valid_fraction"] >= 0.98, fig
@@ -258,7 +261,8 @@ def test_no_evidence_with_coarse_regular_stamps_is_regularised():
 def test_absent_tacho_log_is_replaced_by_the_cor_sensor(tmp_path):
     """A run without tacho.log (a missing file, format part C): its curves from the cor
     sensor's train speed and odometer, with a warning naming the file; a tacho.log
-    that is present but unusable still fails the run (tests/test_hostile*.py)."""
+    that is present but unusable still fails the run (tests/test_hostile*.py).
+    """
     import pandas as pd
 
     from trispec.simulator import simulate_campaign
@@ -297,7 +301,8 @@ def test_millisecond_stamps_at_any_rate_are_regularised_in_few_stretches(rate):
     """The median single step of millisecond stamps is a whole millisecond (4 ms at
     240 Hz, 4 % off); the period for the stretches is the median over 256-sample spans,
     so the log is not cut into hundreds of flickering stretches (a review: 4,700
-    samples dropped and 0.5 % slip error at 240 Hz)."""
+    samples dropped and 0.5 % slip error at 240 Hz).
+    """
     from trispec.pipeline.sync import steady_period_ns
 
     t_ns, counts, t_true = _ms_log(rate, 12_000)
@@ -313,7 +318,8 @@ def test_a_rate_change_without_a_gap_is_not_warped_into_one_clock():
     """Every other sample dropped in the first half (10 ms steps, then 5 ms), exact
     stamps: one run of level changes over the whole first half.  Cut by the single
     steps there (as before), never one stretch over both rates (a review: the steady
-    clock of such a stretch moved stamps by up to 0.84 s)."""
+    clock of such a stretch moved stamps by up to 0.84 s).
+    """
     n = 6000
     t_true = np.arange(n) * PERIOD
     keep = np.ones(n, bool)
@@ -331,7 +337,8 @@ def test_a_rate_change_without_a_gap_is_not_warped_into_one_clock():
 def test_absent_tacho_log_with_a_dead_cor_sensor(tmp_path):
     """No tacho.log and a cor count that freezes: where the cor speed leaves the
     measuring wheel's by more than 30 % the train speed is unknown, with a warning
-    that says how long; frozen from the start, the run fails naming both files."""
+    that says how long; frozen from the start, the run fails naming both files.
+    """
     import shutil
 
     from trispec.simulator import simulate_campaign
@@ -374,7 +381,8 @@ def test_absent_tacho_log_with_a_dead_cor_sensor(tmp_path):
 
 def _programme(linear_in, accel=0.8, v0=8.9, fs=1000.0, step=1.5, smax=10.0, cycles=3):
     """(slip_pct, dv, true zero-crossing sample indices) of back-to-back cycles on a
-    train accelerating at ``accel`` m/s^2, the programme linear in slip or in dv."""
+    train accelerating at ``accel`` m/s^2, the programme linear in slip or in dv.
+    """
     t = np.arange(int((cycles * 4 * step + 4.0) * fs)) / fs
     v = v0 + accel * t
     tc = (t - 2.0) % (4 * step)
@@ -394,7 +402,8 @@ def _programme(linear_in, accel=0.8, v0=8.9, fs=1000.0, step=1.5, smax=10.0, cyc
 def test_flank_zeros_follow_the_programme_on_an_accelerating_train(linear_in):
     """The cycle flanks are fitted in the variable in which the run's flanks are
     straighter: a programme linear in slip on a train leaving a station missed its
-    zeros by 13-24 ms in dv (Fx zero off by 12-33 N, COF by 9-21 %)."""
+    zeros by 13-24 ms in dv (Fx zero off by 12-33 N, COF by 9-21 %).
+    """
     from trispec.pipeline.cycles import find_excursions
 
     slip, dv, zeros = _programme(linear_in)
@@ -410,7 +419,8 @@ def test_flank_zeros_follow_the_programme_on_an_accelerating_train(linear_in):
 
 def test_wheel_up_zero_leaves_out_the_ramps():
     """A 0.4 s lift with 0.25 s ramps: the zero of Fz is the median of the stretch
-    without its ends, not its mean (which took in the ramp feet: the load 2-4 % low)."""
+    without its ends, not its mean (which took in the ramp feet: the load 2-4 % low).
+    """
     from trispec.pipeline.sync import wheel_up_zeros
 
     fs = 1000.0
@@ -433,7 +443,8 @@ def test_wheel_up_zero_leaves_out_the_ramps():
 def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
     """GPS lost for the last 600 m of a run on an arc: the position is extrapolated along
     the curvature of the last 150 m of fixes (a straight line was 120 m off on a
-    1500 m arc); on straight track it stays straight."""
+    1500 m arc); on straight track it stays straight.
+    """
     from pathlib import Path
 
     from trispec.ingest.readers import BadLines, LogTable
