@@ -7,8 +7,8 @@ millisecond stamps of polled counters that put slip_max 2-3 % too high, and a
 20 km/h run lost to ``too_slow`` by noise, and a run without ``tacho.log`` failed.
 Each variant here must keep what it kept after the fixes: every cycle the truth
 calls valid and the pipeline's documented limits admit (train speed >=
-``min_train_speed_kmh``, programme >= ``min_slip_max_pct``) found valid, no invalid one called valid, ``cof_half_slip``
-and ``slip_max_pct`` within the bounds, and a warning where the stamps are wrong
+``min_train_speed_kmh``, programme >= ``min_slip_max_pct``) found valid, no
+invalid one called valid, ``cof_half_slip`` and ``slip_max_pct`` within the bounds, and a warning where the stamps are wrong
 under every time base.  The bounds are those of the robustness matrix (0.01 / 0.3 %)
 except where a row says why.
 """
