@@ -1,16 +1,16 @@
 """The pipeline on campaigns of a recorder written by someone else (``foreign_recorder.py``).
 
-The foreign recorder was written from the format contract alone, blind to our
-simulator and pipeline; its first run found a valid row without a class that stopped
-every campaign output (exit 2), counters read late that lost 10 of 12 curves,
-millisecond stamps of polled counters that put slip_max 2-3 % too high, and a
-20 km/h run lost to ``too_slow`` by noise, and a run without ``tacho.log`` failed.
-Each variant here must keep what it kept after the fixes: every cycle the truth
-calls valid and the pipeline's documented limits admit (train speed >=
-``min_train_speed_kmh``, programme >= ``min_slip_max_pct``) found valid, no
-invalid one called valid, ``cof_half_slip`` and ``slip_max_pct`` within the bounds, and a warning where the stamps are wrong
-under every time base.  The bounds are those of the robustness matrix (0.01 / 0.3 %)
-except where a row says why.
+The foreign recorder was written from the format contract alone, blind to our simulator
+and pipeline; its first run found a valid row without a class that stopped every
+campaign output (exit 2), counters read late that lost 10 of 12 curves, millisecond
+stamps of polled counters that put slip_max 2-3 % too high, and a 20 km/h run lost to
+``too_slow`` by noise, and a run without ``tacho.log`` failed. Each variant here must
+keep what it kept after the fixes: every cycle the truth calls valid and the pipeline's
+documented limits admit (train speed >= ``min_train_speed_kmh``, programme >=
+``min_slip_max_pct``) found valid, no invalid one called valid, ``cof_half_slip`` and
+``slip_max_pct`` within the bounds, and a warning where the stamps are wrong under every
+time base. The bounds are those of the robustness matrix (0.01 / 0.3 %) except where a
+row says why.
 """
 
 from __future__ import annotations
