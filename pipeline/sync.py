@@ -1167,6 +1167,8 @@ def train_speed_window(t_ns: np.ndarray, unwrapped: np.ndarray, cfg: Config) -> 
 def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int]:
     """Replace single-sample spikes by the running median; return (clean, count).
 
+    A spike: a sample further than ``threshold`` robust standard deviations from the
+    running median, the scale taken per second-long block (:func:`_above_local_mad`).
     The running median is ``scipy.ndimage.median_filter(x, size, mode="nearest")``,
     computed for the short windows of a despike (odd ``size`` up to
     ``_NETWORK_MAX_SIZE``) by :func:`_running_median_network` on finite data: the same
@@ -1178,15 +1180,46 @@ def despike(x: np.ndarray, size: int, threshold: float) -> tuple[np.ndarray, int
     med = _running_median(x, size)
     dev = np.subtract(x, med)
     np.abs(dev, out=dev)            # in place: signal-long arrays fewer (memory)
-    mad = np.median(dev, overwrite_input=True) * 1.4826    # (dev is reordered)
-    if mad == 0:
-        return x, 0
-    np.subtract(x, med, out=dev)
-    np.abs(dev, out=dev)
-    spike = dev > threshold * mad
+    spike = _above_local_mad(dev, threshold)
     del dev
+    if spike is None:
+        return x, 0
     np.copyto(med, x, where=~spike)     # med becomes the output: x except at the spikes
     return med, int(spike.sum())
+
+
+#: Samples per block of the despike's robust scale (:func:`_above_local_mad`).
+_SPIKE_BLOCK = 1024
+
+
+def _above_local_mad(dev: np.ndarray, threshold: float) -> np.ndarray | None:
+    """``dev > threshold x`` the robust scale (1.4826 MAD) of ``dev`` around each sample.
+
+    The scale is taken per block of :data:`_SPIKE_BLOCK` samples (about 1 s of forces;
+    the last block takes the remainder), not over the whole log: a run whose wheel is
+    up much of the time has a quiet Fz there, and one scale for the log made every
+    sample of the loaded stretches a "spike" (an independently written recorder: 21,000
+    of 60,000 Fz samples median-filtered, reported as spikes).  A block with no spread
+    (scale 0) has no spikes.  None where nothing has a spread.
+    """
+    n = len(dev)
+    nb = n // _SPIKE_BLOCK
+    if nb < 2:
+        mad = float(np.median(dev)) * 1.4826
+        return dev > threshold * mad if mad > 0 else None
+    head = dev[:nb * _SPIKE_BLOCK].reshape(nb, _SPIKE_BLOCK)
+    mad = np.median(head, axis=1) * 1.4826
+    tail = dev[nb * _SPIKE_BLOCK:]
+    if len(tail):
+        mad[-1] = float(np.median(np.concatenate([head[-1], tail]))) * 1.4826
+    if not (mad > 0).any():
+        return None
+    lim = np.where(mad > 0, threshold * mad, np.inf).astype(dev.dtype)
+    spike = np.empty(n, bool)
+    np.greater(head, lim[:, None], out=spike[:nb * _SPIKE_BLOCK].reshape(nb, _SPIKE_BLOCK))
+    if len(tail):
+        np.greater(tail, lim[-1], out=spike[nb * _SPIKE_BLOCK:])
+    return spike
 
 
 #: Largest window [samples] of :func:`_running_median_network` (beyond, median_filter).

@@ -60,8 +60,12 @@ def test_despike_as_before():
     x = np.cumsum(rng.normal(size=70_000)) * 0.01 + rng.normal(size=70_000) * 0.01
     x[rng.integers(0, len(x), 40)] += 5.0
     med = median_filter(x, 7, mode="nearest")
-    mad = np.median(np.abs(x - med)) * 1.4826
-    spike = np.abs(x - med) > 6.0 * mad
+    dev = np.abs(x - med)
+    # the robust scale per block of 1024 samples, the last block taking the remainder
+    edges = list(range(0, len(x) // 1024 * 1024, 1024)) + [len(x)]
+    lim = np.concatenate([np.full(b - a, 6.0 * 1.4826 * np.median(dev[a:b]))
+                          for a, b in zip(edges[:-1], edges[1:], strict=True)])
+    spike = dev > lim
     clean, n = sync.despike(x, 7, 6.0)
     assert n == spike.sum() >= 40
     assert np.array_equal(clean, np.where(spike, med, x))

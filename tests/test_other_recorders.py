@@ -473,3 +473,21 @@ def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
     err = np.hypot(px - x[lost], py - y[lost])
     assert (src == 3).all()                            # said: from the odometer
     assert err.max() < 10.0, err.max()
+
+
+def test_despike_scale_is_local_not_of_the_whole_log():
+    """A log whose wheel is up 60 % of the time: quiet Fz there, 30 N of noise while
+    loaded.  One scale for the whole log called every loaded sample with more than
+    6 quiet sigmas a spike (21,000 of 60,000 on a recorder written independently of
+    ours); per second-long block only the 20 real spikes are found."""
+    from trispec.pipeline.sync import despike
+
+    rng = np.random.default_rng(0)
+    n = 60_000
+    loaded = np.arange(n) >= 36_000
+    fz = np.where(loaded, 1000.0 + rng.normal(0, 30.0, n), rng.normal(0, 1.0, n))
+    where = rng.choice(np.flatnonzero(loaded), 20, replace=False)
+    fz[where] += 800.0
+    clean, count = despike(fz.astype(np.float32), 7, 6.0)
+    assert 20 <= count <= 40, count
+    assert np.all(np.abs(clean[where] - 1000.0) < 150.0)
