@@ -479,7 +479,8 @@ def test_despike_scale_is_local_not_of_the_whole_log():
     """A log whose wheel is up 60 % of the time: quiet Fz there, 30 N of noise while
     loaded.  One scale for the whole log called every loaded sample with more than
     6 quiet sigmas a spike (21,000 of 60,000 on a recorder written independently of
-    ours); per second-long block only the 20 real spikes are found."""
+    ours); per second-long block only the 20 real spikes are found.
+    """
     from trispec.pipeline.sync import despike
 
     rng = np.random.default_rng(0)
