@@ -90,12 +90,15 @@ class Config:
         ``L`` rounds that corner by ``3/8 L`` times the ramp rate, 0.38 % slip for the
         101 ms window at 20 % in 1 s steps (0.17 % at the thesis' 13.75 % in 1.5 s).
         31 ms leaves 0.12 % at that extreme; the wheel counter's quantisation adds
-        0.03 % of noise there.  The train speed keeps ``speed_window_s`` (it has no
-        corner).
+        0.03 % of noise there; where the measured noise of that slip exceeds 0.1 %
+        the maxima come from the ``speed_window_s`` slip
+        (``trispec.pipeline.sync._usable_peak_slip``).  The train speed has no corner:
+        its window is ``speed_window_s`` grown to hold 1000 encoder pulses, up to 0.5 s
+        (:func:`trispec.pipeline.sync.train_speed_window`).
     stamp_window_s : 'auto'
         Time base of the counter and tacho logs.  ``'auto'`` decides per log and per
         steady stretch from the data whether the stamps are used as written (exact
-        stamps of irregular samples) or regularised over 0.5 s (a steady clock stamped
+        stamps of irregular samples) or regularised over 5 s (a steady clock stamped
         late or coarsely), see :func:`trispec.pipeline.sync.decide_time_base`.  A number
         overrides: the moving-mean window of
         :func:`trispec.pipeline.sync.regularise_stamps` [s], 0 for the stamps as written.

@@ -30,9 +30,9 @@ The counter and tacho logs, whose counts are differentiated into speeds, then ge
 the time base their recorder needs, decided from the data
 (:func:`decide_time_base`): a steady clock with wrong stamps (read late, written to
 the millisecond; allowed: 1 to 6 fractional digits) is regularised
-(:func:`regularise_stamps`: within each stretch of steady sampling a moving mean over
-0.5 s of the deviation from a steady clock replaces the jitter and rounding of each
-stamp), while exact stamps of irregularly timed samples are used as written.  Both
+(:func:`regularise_stamps`: within each stretch of steady sampling a smoothed mean over
+5 s of the deviation from a steady clock replaces the jitter and rounding of each
+stamp, moved to the lower edge where the errors are one-sided late reads), while exact stamps of irregularly timed samples are used as written.  Both
 are tried per log and per steady stretch; the one under which the pulse count is
 smoothest on its stamps wins.  ``Config.stamp_window_s`` overrides the choice.  A
 millisecond of stamp error on a 5 ms counter period, differentiated as written, is
@@ -570,8 +570,11 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     costs least (sum of absolute deviations; exact for exact stamps).  Two breaks
     closer than about half the window merge into one: the few samples between them
     then sit one period off and are dropped as stamp outliers by
-    :func:`decide_time_base`.  Logs shorter than twice the window keep the rule on
-    single steps.
+    :func:`decide_time_base`.  A stretch of candidates longer than two windows is no
+    single break but unsteady sampling (a rate change without a gap, polling): there
+    the rule on single steps cuts, so that no stretch spans two rates (one did, and
+    its steady clock moved stamps by up to 0.84 s).  Logs shorter than twice the
+    window keep the rule on single steps.
     """
     t = np.asarray(t, dtype=np.int64)
     n = len(t)
@@ -822,7 +825,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     name : str
         File name for the record.
     window_s : 'auto' or float
-        ``'auto'`` decides from the data (regularising over 0.5 s); a number forces
+        ``'auto'`` decides from the data (regularising over 5 s); a number forces
         :func:`regularise_stamps` with that window (0: the stamps as written).
     n_shared_stamps : int
         Lines dropped before because they repeated another line's stamp (evidence).
