@@ -269,7 +269,8 @@ _MIN_VOTES = 3
 
 
 def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
-                    info: dict | None = None) -> list[_Excursion]:
+                    info: dict | None = None, v_train: np.ndarray | None = None
+                    ) -> list[_Excursion]:
     """Positive and negative slip excursions with their flank zero crossings.
 
     The excursions are found on the slip; the flank lines are fitted to the speed
@@ -289,7 +290,9 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
     :data:`_MIN_VOTES` votes and more than twice those of dv (``info``: the variable
     and the votes).  At constant speed the two are proportional and tie (no vote):
     dv is kept.  A vote, not a sum: one odd flank near a standstill (residuals 10^4
-    times the others) must not decide a run.
+    times the others) must not decide a run.  With ``v_train`` given, the flanks of
+    an excursion over which the train speed changes by less than 0.1 % are fitted in
+    dv only (they would tie: speed).
 
     The rates of the flanks *in slip* (``slope_in``, ``slope_out`` [%/sample], least
     squares over the same 15-60 % of the slip peak, :func:`_flank_slope`) tell
@@ -337,7 +340,13 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
                                             True)
             pk_s = float(seg.max())
             zs_in, zs_out = z_in, z_out
-            if dv is not None:
+            steady = False
+            if v_train is not None:
+                vv = v_train[lo:hi]
+                vv = vv[np.isfinite(vv)]
+                steady = bool(len(vv)) and float(vv.max() - vv.min()) < 1e-3 * float(
+                    np.abs(vv).mean())
+            if dv is not None and not steady:
                 zs_in, (f_in, _) = _flank_zero(t_in, sign * s[t_in], 0.15 * pk_s,
                                                0.6 * pk_s, True)
                 zs_out, (f_out, _) = _flank_zero(t_out, sign * s[t_out], 0.15 * pk_s,
@@ -555,7 +564,8 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
     fs = cfg.fs_hz
     n = len(run)
     info = {}
-    exc = find_excursions(run.slip_pct, cfg, run.v_wheel_ms - run.v_train_ms, info)
+    exc = find_excursions(run.slip_pct, cfg, run.v_wheel_ms - run.v_train_ms, info,
+                          run.v_train_ms)
     cut_notes = []
     if info.get("flank_variable") == "slip":
         v = info["flank_votes"]
