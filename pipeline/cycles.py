@@ -264,8 +264,13 @@ def _flank_slope(t: np.ndarray, s: np.ndarray, level_lo: float, level_hi: float)
 #: A flank votes for the variable (slip or dv) whose line residuals are below this
 #: fraction of the other's (:func:`find_excursions`) ...
 _STRAIGHTER = 0.5
-#: ... and slip is taken with at least this many votes (and twice those of dv).
+#: ... and slip is taken with at least this many votes (and twice those of dv);
 _MIN_VOTES = 3
+#: or, where noise hides the bend in every single flank, when at least this many
+#: flanks are straighter in slip by any margin and they are this share of all of them
+#: (a sign test: a share of 0.75 of 6 or more is 1 in 9 by chance at 6, 1 in 400 at 20).
+_MIN_WEAK_VOTES = 6
+_WEAK_SHARE = 0.75
 
 
 def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
@@ -290,7 +295,11 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
     :data:`_MIN_VOTES` votes and more than twice those of dv (``info``: the variable
     and the votes).  At constant speed the two are proportional and tie (no vote):
     dv is kept.  A vote, not a sum: one odd flank near a standstill (residuals 10^4
-    times the others) must not decide a run.  With ``v_train`` given, the flanks of
+    times the others) must not decide a run.  Where noise hides the bend in each
+    flank (no flank has half the residuals of the other fit), a sign test decides:
+    :data:`_WEAK_SHARE` of at least :data:`_MIN_WEAK_VOTES` flanks straighter in slip
+    by any margin (a review: at 0.005 m/s of dv noise the strong votes found a slip
+    programme in 1 run of 6, and its zeros were then 22 ms off).  With ``v_train`` given, the flanks of
     an excursion over which the train speed changes by less than 0.1 % are fitted in
     dv only (they would tie: speed).
 
@@ -310,6 +319,7 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
     out = []
     raw = []            # per excursion: its zeros in dv and in slip, before the choice
     votes = {"dv": 0, "slip": 0}
+    weak = {"dv": 0, "slip": 0}
     min_len = int(0.2 * fs)
     n = len(s)
     for sign in (+1, -1):
@@ -358,13 +368,18 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
                             votes["slip"] += 1
                         elif e_d < _STRAIGHTER * e_s:
                             votes["dv"] += 1
+                        if e_s != e_d:
+                            weak["slip" if e_s < e_d else "dv"] += 1
             r_in = _flank_slope(t_in, sign * slip[t_in], 0.15 * pk_s, 0.6 * pk_s)
             r_out = _flank_slope(t_out, sign * slip[t_out], 0.15 * pk_s, 0.6 * pk_s)
             raw.append((sign, int(a), int(b), peak, z_in, z_out, zs_in, zs_out, r_in, r_out))
-    use_slip = (dv is not None and votes["slip"] >= _MIN_VOTES
-                and votes["slip"] > 2 * votes["dv"])
+    n_weak = weak["slip"] + weak["dv"]
+    use_slip = dv is not None and (
+        (votes["slip"] >= _MIN_VOTES and votes["slip"] > 2 * votes["dv"])
+        or (n_weak >= _MIN_WEAK_VOTES and weak["slip"] >= _WEAK_SHARE * n_weak))
     info["flank_variable"] = "slip" if use_slip else ("dv" if dv is not None else "slip")
     info["flank_votes"] = votes
+    info["flank_weak_votes"] = weak
     for sign, a, b, peak, z_in, z_out, zs_in, zs_out, r_in, r_out in raw:
         if use_slip:
             z_in, z_out = zs_in, zs_out

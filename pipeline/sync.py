@@ -73,6 +73,7 @@ last fix positions are extrapolated along the heading for at most
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from functools import lru_cache
 
 import numpy as np
@@ -1203,7 +1204,7 @@ def _above_local_mad(dev: np.ndarray, threshold: float) -> np.ndarray | None:
     up much of the time has a quiet Fz there, and one scale for the log made every
     sample of the loaded stretches a "spike" (an independently written recorder: 21,000
     of 60,000 Fz samples median-filtered, reported as spikes).  A block with no spread
-    (scale 0) has no spikes.  None where nothing has a spread.
+    (scale 0) takes the scale of the whole log.  None where nothing has a spread.
     """
     n = len(dev)
     nb = n // _SPIKE_BLOCK
@@ -1217,7 +1218,11 @@ def _above_local_mad(dev: np.ndarray, threshold: float) -> np.ndarray | None:
         mad[-1] = float(np.median(np.concatenate([head[-1], tail]))) * 1.4826
     if not (mad > 0).any():
         return None
-    lim = np.where(mad > 0, threshold * mad, np.inf).astype(dev.dtype)
+    # a block without spread (a lifted wheel on one ADC code) takes the log's scale:
+    # its spikes are still spikes (a review: 0 of 10 found with no scale there)
+    whole = float(np.median(dev)) * 1.4826
+    fallback = threshold * whole if whole > 0 else threshold * float(mad[mad > 0].min())
+    lim = np.where(mad > 0, threshold * mad, fallback).astype(dev.dtype)
     spike = np.empty(n, bool)
     np.greater(head, lim[:, None], out=spike[:nb * _SPIKE_BLOCK].reshape(nb, _SPIKE_BLOCK))
     if len(tail):
@@ -1330,8 +1335,10 @@ def wheel_up_zeros(fz: np.ndarray, fx: np.ndarray, starts: np.ndarray, ends: np.
     zx = np.empty(len(starts))
     for k, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
         m = min(int(round(_UP_MARGIN_S * fs)), (b - a) // 4)
-        zf[k] = float(np.median(fz[a + m:b - m]))
-        zx[k] = float(np.median(fx[a + m:b - m]))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)    # an all-NaN stretch
+            zf[k] = float(np.nanmedian(fz[a + m:b - m]))
+            zx[k] = float(np.nanmedian(fx[a + m:b - m]))
     return zf, zx
 
 
@@ -1768,11 +1775,14 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
             zeros, fx_up_zero = wheel_up_zeros(forces["fz"], forces["fx"], s_idx, e_idx,
                                                fs)
             centres = (s_idx + e_idx) / 2.0
+            fin = np.isfinite(zeros) & np.isfinite(fx_up_zero)    # NaN never spread
+            zeros, fx_up_zero, centres = zeros[fin], fx_up_zero[fin], centres[fin]
+            s_idx = s_idx[fin]
             # minus the zero line, in place and chunk by chunk (no grid-long float64
             # temporaries: 3 x 86 MB for 3 h); each chunk is computed in float64 and
             # rounded to float32 as ``(fz - interp).astype(float32)`` would
             fz = forces["fz"]
-            for a in range(0, n, _INTERP_CHUNK):   # over chunks of a million samples
+            for a in range(0, n if len(centres) else 0, _INTERP_CHUNK):  # chunks of 1e6
                 k = np.arange(a, min(a + _INTERP_CHUNK, n), dtype=np.float64)
                 np.subtract(fz[a:a + len(k)], np.interp(k, centres, zeros),
                             out=fz[a:a + len(k)], casting="same_kind")
@@ -1874,7 +1884,7 @@ def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Posit
         reach = min(reach, ext)
         if reach > 1.0:
             h = _heading(d, xs, ys, end, -sign)
-            kappa = _end_curvature(d, xs, ys, end, sign)
+            kappa = _end_curvature(d, xs, ys, end, sign, reach)
             step = np.linspace(0, reach, max(2, int(reach / 5.0)))[1:]
             ex, ey = _arc(xs[end], ys[end], np.arctan2(h[1], h[0]), kappa, sign * step)
             knots_d.append(d[end] + sign * step)
@@ -1965,39 +1975,58 @@ def _heading(d, x, y, j, direction, span_m: float = 30.0) -> np.ndarray:
     return v / norm if norm > 0 else np.array([1.0, 0.0])
 
 
-#: Track length [m] over which the curvature at an end of the fixes is measured, the
-#: least length of fixes it needs, and the tightest radius believed [m].
-_CURVE_SPAN_M = 150.0
+#: Track length [m] of fixes over which the curvature at an end is fitted, the least
+#: length of fixes it needs, the tightest radius believed [m], the significance of the
+#: curvature [standard errors] and the largest sideways bulge it may add [m].
+_CURVE_SPAN_M = 300.0
 _CURVE_MIN_FIXES_M = 120.0
-_CURVE_MIN_RADIUS_M = 150.0
+_CURVE_MIN_RADIUS_M = 300.0
+_CURVE_SIGMAS = 5.0
+_CURVE_MAX_BULGE_M = 400.0
 
 
-def _end_curvature(d, x, y, end: int, sign: int) -> float:
+def _end_curvature(d, x, y, end: int, sign: int, reach: float = 0.0) -> float:
     """Track curvature [1/m] at an end of the fixes, towards increasing distance.
 
-    The change of the heading (30 m chords, :func:`_heading`) between the end and
-    :data:`_CURVE_SPAN_M` inwards, over the distance between them; 0 where the fixes
-    reach less than :data:`_CURVE_MIN_FIXES_M` inwards, clipped to
-    1/:data:`_CURVE_MIN_RADIUS_M`.  An outage that lasts to the end (or from the
+    Least squares over the fixes within :data:`_CURVE_SPAN_M` inwards of the end: in
+    the frame of the end heading (:func:`_heading`), the sideways offset ``q`` of each
+    fix against its distance ``u`` along the track, ``q = a + b u + kappa u^2 / 2``.
+    ``kappa`` is kept only where it is significant (:data:`_CURVE_SIGMAS` standard
+    errors from the fit's own residuals), else 0: on straight track the GPS noise
+    made a curvature out of two chord headings and an extrapolation worse than the
+    straight line (a review: 88 m median at 1450 m reach for DGPS noise).  It is
+    clipped to 1/:data:`_CURVE_MIN_RADIUS_M` and to a bulge ``kappa reach^2 / 2`` of
+    :data:`_CURVE_MAX_BULGE_M` over ``reach``.  0 where the fixes reach less than
+    :data:`_CURVE_MIN_FIXES_M` inwards.  An outage that lasts to the end (or from the
     start) of a run is extrapolated along this arc: a straight line left a 1500 m arc
-    by 120 m after 600 m (an independently written recorder; the bridged outages with
-    fixes on both sides were within 8 m).
+    by 120 m after 600 m (an independently written recorder).
     """
     if sign > 0:
-        j = int(np.searchsorted(d, d[end] - _CURVE_SPAN_M))
-        span = d[end] - d[j]
+        lo = int(np.searchsorted(d, d[end] - _CURVE_SPAN_M))
+        sel = slice(lo, end + 1)
     else:
-        j = int(np.searchsorted(d, d[end] + _CURVE_SPAN_M))
-        j = min(j, len(d) - 1)
-        span = d[j] - d[end]
-    if not span >= _CURVE_MIN_FIXES_M or j == end:
+        hi = int(np.searchsorted(d, d[end] + _CURVE_SPAN_M, side="right"))
+        sel = slice(end, hi)
+    dd, xx, yy = d[sel], x[sel], y[sel]
+    if len(dd) < 8 or not float(np.ptp(dd)) >= _CURVE_MIN_FIXES_M:
         return 0.0
-    h_end = _heading(d, x, y, end, -sign)
-    h_in = _heading(d, x, y, j, -sign)
-    turn = np.arctan2(h_end[1], h_end[0]) - np.arctan2(h_in[1], h_in[0])
-    turn = (turn + np.pi) % (2 * np.pi) - np.pi
-    kappa = sign * turn / span
+    h = _heading(d, x, y, end, -sign)
+    u = (xx - x[end]) * h[0] + (yy - y[end]) * h[1]          # along the end heading
+    q = -(xx - x[end]) * h[1] + (yy - y[end]) * h[0]         # to its left
+    A = np.column_stack([np.ones_like(u), u, 0.5 * u * u])
+    coef, _, rank, _ = np.linalg.lstsq(A, q, rcond=None)
+    if rank < 3:
+        return 0.0
+    res = q - A @ coef
+    dof = max(len(q) - 3, 1)
+    s2 = float(res @ res) / dof
+    cov = np.linalg.pinv(A.T @ A) * s2
+    kappa, se = float(coef[2]), float(np.sqrt(max(cov[2, 2], 0.0)))
+    if not np.isfinite(kappa) or abs(kappa) <= _CURVE_SIGMAS * se:
+        return 0.0
     lim = 1.0 / _CURVE_MIN_RADIUS_M
+    if reach > 0:
+        lim = min(lim, 2.0 * _CURVE_MAX_BULGE_M / reach ** 2)
     return float(np.clip(kappa, -lim, lim))
 
 

@@ -492,3 +492,39 @@ def test_despike_scale_is_local_not_of_the_whole_log():
     clean, count = despike(fz.astype(np.float32), 7, 6.0)
     assert 20 <= count <= 40, count
     assert np.all(np.abs(clean[where] - 1000.0) < 150.0)
+
+
+def test_gps_noise_on_straight_track_makes_no_curve():
+    """DGPS noise (0.35 m per fix at 10 Hz) on straight track, fixes lost for the last
+    600 m: the curvature must be significant to be used, so the extrapolation stays
+    about as good as the straight line (a review: two chord headings made a curve of
+    the noise, 14 m median and 55 m worst at the end of the outage).
+    """
+    from pathlib import Path
+
+    from trispec.ingest.readers import BadLines, LogTable
+    from trispec.pipeline.sync import _position
+
+    v = 25.0
+    t = np.arange(0, 80.0, 0.1)
+    s = v * t
+    ends = []
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        c, sn = np.cos(0.2), np.sin(0.2)                 # a straight line at 11 degrees
+        x = 150_000 + c * s + rng.normal(0, 0.35, len(s))
+        y = 460_000 + sn * s + rng.normal(0, 0.35, len(s))
+        lost = s > s[-1] - 600.0
+        fix = np.where(lost, 0, 2)
+        gps = LogTable(Path("wissel.gpslog"), "gps",
+                       T0_NS + np.rint(t * 1e9).astype(np.int64),
+                       {"rd_x_m": np.where(lost, np.nan, x), "rd_y_m": np.where(lost, np.nan, y),
+                        "fix": fix, "switch": 0 * fix},
+                       np.arange(1, len(t) + 1), len(t), False, BadLines())
+        odo_t = T0_NS + np.rint(np.arange(0, 80.0, 0.01) * 1e9).astype(np.int64)
+        pos = _position(gps, odo_t, v * np.arange(0, 80.0, 0.01), T0_NS, Config(), [])
+        px, py, _ = pos.at(np.array([s[-1]]))
+        true_x, true_y = 150_000 + c * s[-1], 460_000 + sn * s[-1]
+        ends.append(float(np.hypot(px[0] - true_x, py[0] - true_y)))
+    assert np.median(ends) < 8.0, ends
+    assert max(ends) < 30.0, ends
