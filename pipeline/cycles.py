@@ -300,8 +300,8 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
     :data:`_WEAK_SHARE` of at least :data:`_MIN_WEAK_VOTES` flanks straighter in slip
     by any margin (a review: at 0.005 m/s of dv noise the strong votes found a slip
     programme in 1 run of 6, and its zeros were then 22 ms off).  With ``v_train``
-    given, the flanks of an excursion over which the train speed changes by less than 0.1 % are fitted in
-    dv only (they would tie: speed).
+    given, the flanks of an excursion over which the train speed changes by less than
+    0.1 % are fitted in dv only (they would tie: speed).
 
     The rates of the flanks *in slip* (``slope_in``, ``slope_out`` [%/sample], least
     squares over the same 15-60 % of the slip peak, :func:`_flank_slope`) tell

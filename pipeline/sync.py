@@ -33,8 +33,9 @@ the millisecond; allowed: 1 to 6 fractional digits) is regularised
 (:func:`regularise_stamps`: within each stretch of steady sampling a smoothed mean over
 5 s of the deviation from a steady clock replaces the jitter and rounding of each
 stamp, moved to the lower edge where the errors are one-sided late reads), while
-exact stamps of irregularly timed samples are used as written.  Both are tried per log and per steady stretch; the one under which the pulse count is
-smoothest on its stamps wins.  ``Config.stamp_window_s`` overrides the choice.  A
+exact stamps of irregularly timed samples are used as written.  Both are tried per
+log and per steady stretch; the one under which the pulse count is smoothest on its
+stamps wins.  ``Config.stamp_window_s`` overrides the choice.  A
 millisecond of stamp error on a 5 ms counter period, differentiated as written, is
 several per cent of speed noise and, through the zero-slip points and the Fx zero,
 0.1 of COF; regularising exact stamps of irregular samples moves each count by its
