@@ -1205,7 +1205,8 @@ def _above_local_mad(dev: np.ndarray, threshold: float) -> np.ndarray | None:
     up much of the time has a quiet Fz there, and one scale for the log made every
     sample of the loaded stretches a "spike" (an independently written recorder: 21,000
     of 60,000 Fz samples median-filtered, reported as spikes).  A block with no spread
-    (scale 0) takes the scale of the whole log.  None where nothing has a spread.
+    (scale 0) takes the median scale of the blocks.  None where nothing has a spread.
+    The block medians are taken 256 blocks at a time (``np.median`` copies).
     """
     n = len(dev)
     nb = n // _SPIKE_BLOCK
@@ -1213,15 +1214,19 @@ def _above_local_mad(dev: np.ndarray, threshold: float) -> np.ndarray | None:
         mad = float(np.median(dev)) * 1.4826
         return dev > threshold * mad if mad > 0 else None
     head = dev[:nb * _SPIKE_BLOCK].reshape(nb, _SPIKE_BLOCK)
-    mad = np.median(head, axis=1) * 1.4826
+    mad = np.empty(nb)
+    for a in range(0, nb, 256):     # 256 blocks at a time: np.median copies (memory)
+        mad[a:a + 256] = np.median(head[a:a + 256], axis=1)
+    mad *= 1.4826
     tail = dev[nb * _SPIKE_BLOCK:]
     if len(tail):
         mad[-1] = float(np.median(np.concatenate([head[-1], tail]))) * 1.4826
     if not (mad > 0).any():
         return None
-    # a block without spread (a lifted wheel on one ADC code) takes the log's scale:
+    # a block without spread (a lifted wheel on one ADC code) takes the median scale
+    # of the blocks (the smallest one where most blocks have none):
     # its spikes are still spikes (a review: 0 of 10 found with no scale there)
-    whole = float(np.median(dev)) * 1.4826
+    whole = float(np.median(mad)) if len(mad) else 0.0   # the median block scale
     fallback = threshold * whole if whole > 0 else threshold * float(mad[mad > 0].min())
     lim = np.where(mad > 0, threshold * mad, fallback).astype(dev.dtype)
     spike = np.empty(n, bool)
