@@ -229,7 +229,7 @@ def clean_stamps(table: LogTable, notes: list) -> tuple[np.ndarray, np.ndarray]:
 
 
 def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = None,
-                      name: str = "") -> np.ndarray:
+                      name: str = "", stretches: tuple | None = None) -> np.ndarray:
     """Sample times of a log sampled at a steady rate, from jittery or coarse stamps.
 
     The loggers sample on a steady clock but the stamps carry jitter and may be
@@ -237,12 +237,14 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     200 Hz counter stamped to the millisecond is off by up to 20 % of its period).
     Differentiating counts over such stamps turns the stamp error into speed noise,
     and at 80 km/h 0.3 % of train speed is a 0.3 % slip error.  So, within each
-    stretch of steady sampling (split where a step is under half or over 1.5 times
-    the median step: a dropped sample, a gap, a reset), the stamps are replaced by
-    ``t_0 + k P + <r>``: ``P`` the stretch's mean period, ``r = t - (t_0 + k P)``
-    the residual, ``<r>`` its moving mean over ``window_s`` (fewer samples at the
-    stretch's ends).  A slow drift of the logger clock against UTC stays in
-    ``<r>``; jitter and rounding average out.  Stretches shorter than 8 samples
+    stretch of steady sampling (:func:`_steady_stretches`: split where the offset
+    from a steady clock changes for good, a dropped sample, a gap, a reset), the
+    stamps are replaced by ``t_0 + k P + <r>``: ``P`` the stretch's least-squares
+    period, ``r = t - (t_0 + k P)`` the residual, ``<r>`` its mean over ``window_s``
+    (two moving means of half of it; fewer samples at the stretch's ends), moved to
+    the lower edge of the residuals where they are one-sided late reads
+    (:func:`_late_read_offset`).  A slow drift of the logger clock against UTC stays
+    in ``<r>``; jitter and rounding average out.  Stretches shorter than 8 samples
     keep their stamps.
 
     Parameters
@@ -251,6 +253,8 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
         Sorted, unique stamps [ns].
     window_s : float
         Length of the moving mean [s]; 0 returns the stamps unchanged.
+    stretches : tuple of ndarray, optional
+        ``(starts, ends)`` of :func:`_steady_stretches` when the caller has them.
 
     Returns
     -------
@@ -263,7 +267,7 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     period = steady_period_ns(t)
     if not period > 0:
         return t
-    starts, ends = _steady_stretches(t, period)
+    starts, ends = _steady_stretches(t, period) if stretches is None else stretches
     seg = np.repeat(np.arange(len(starts)), ends - starts)
     k = np.arange(len(t)) - starts[seg]                      # index within the stretch
     n = (ends - starts)[seg]
@@ -602,41 +606,32 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     # there the rule on single steps cuts, as it did before, and no stretch spans two
     # rates (a stretch over both was warped into one steady clock by 0.8 s)
     long_run = (re_ - rs) > 2 * w
+    cover = np.zeros(n + 1, np.int64)
+    np.add.at(cover, rs[long_run], 1)
+    np.add.at(cover, re_[long_run], -1)
+    in_long = np.cumsum(cover[:-1]) > 0
     step_brk = np.zeros(n, bool)
     step_brk[1:] = (d < 0.5 * period) | (d > 1.5 * period)
-    in_long = np.zeros(n, bool)
-    if long_run.any():
-        cover = np.zeros(n + 1, np.int64)
-        np.add.at(cover, rs[long_run], 1)
-        np.add.at(cover, re_[long_run], -1)
-        in_long = np.cumsum(cover[:-1]) > 0
-        # the last sample of a long run ends it as well: the steady part after it
-        # starts a stretch of its own
-    long_brk = np.flatnonzero(step_brk & in_long)
-    bounds = np.concatenate([rs[long_run], re_[long_run]])
+    # inside a long run the single steps cut; its ends cut too (the steady parts on
+    # either side are stretches of their own)
+    parts = [np.flatnonzero(step_brk & in_long), rs[long_run], re_[long_run]]
     rs, re_ = rs[~long_run], re_[~long_run]
-    if not len(rs):
-        brk = np.unique(np.concatenate([long_brk, bounds]))
-        brk = brk[(brk >= 1) & (brk < n)]
-        return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
-    cand = np.zeros(n, bool)
-    for a_, b_ in zip(rs, re_, strict=True):   # one slice per short run, not per sample
-        cand[a_:b_] = True
-    idx = np.flatnonzero(cand)
-    reg = np.repeat(np.arange(len(rs)), re_ - rs)
-    left = m[np.maximum(rs - 1 - h, 0)][reg]            # level before the run
-    right = m[np.minimum(re_ - 1 + h, n - 1)][reg]      # level after it
-    # cost of a break before idx[k]: the run's samples from k on at the right level
-    g = np.abs(r[idx] - right) - np.abs(r[idx] - left)
-    off = np.concatenate([[0], np.cumsum(re_ - rs)])
-    cs = np.concatenate([[0.0], np.cumsum(g)])
-    gain = cs[:-1] - cs[off[:-1]][reg]     # what the run's samples before k would add
-    total = cs[off[1:]] - cs[off[:-1]]     # a break after the run: all samples left
-    best = np.maximum.reduceat(gain, off[:-1])
-    pos = np.arange(len(idx))
-    first = np.minimum.reduceat(np.where(gain >= best[reg], pos, len(idx)), off[:-1])
-    brk = np.where(total > best, re_, idx[np.minimum(first, len(idx) - 1)])
-    brk = np.unique(np.concatenate([brk, long_brk, bounds]))
+    if len(rs):
+        idx = np.flatnonzero(cand & ~in_long)      # the candidates of the short runs
+        reg = np.repeat(np.arange(len(rs)), re_ - rs)
+        left = m[np.maximum(rs - 1 - h, 0)][reg]            # level before the run
+        right = m[np.minimum(re_ - 1 + h, n - 1)][reg]      # level after it
+        # cost of a break before idx[k]: the run's samples from k on at the right level
+        g = np.abs(r[idx] - right) - np.abs(r[idx] - left)
+        off = np.concatenate([[0], np.cumsum(re_ - rs)])
+        cs = np.concatenate([[0.0], np.cumsum(g)])
+        gain = cs[:-1] - cs[off[:-1]][reg]  # what the run's samples before k would add
+        total = cs[off[1:]] - cs[off[:-1]]  # a break after the run: all samples left
+        best = np.maximum.reduceat(gain, off[:-1])
+        pos = np.arange(len(idx))
+        first = np.minimum.reduceat(np.where(gain >= best[reg], pos, len(idx)), off[:-1])
+        parts.append(np.where(total > best, re_, idx[np.minimum(first, len(idx) - 1)]))
+    brk = np.unique(np.concatenate(parts))
     brk = brk[(brk >= 1) & (brk < n)]
     return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
 
@@ -859,8 +854,9 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     else:
         # the evidence is gathered under an override too: the warnings then say when
         # the data contradict it
-        t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S)
         starts, ends = _steady_stretches(t, steady_period_ns(t))
+        t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S,
+                                  stretches=(starts, ends))
         # decision units: the steady stretches cut into blocks of _DECISION_BLOCK_S
         k = np.arange(len(t)) - np.repeat(starts, ends - starts)
         block = max(4 * _MIN_EVIDENCE, int(round(_DECISION_BLOCK_S * 1e9 / period)))
