@@ -206,8 +206,8 @@ def test_maxwell_fitted_only_where_the_screen_says_g_can_be_identified(field_set
     assert 0 < sum(w for w, _ in screens) < len(screens)
 
 
-def test_parts_on_a_mapper_give_the_one_batch_answers(field_set):
-    curves, bulk, _ = field_set
+def _serial_mapper(workers=None):
+    """A mapper that runs the parts here, in order, and records each call's part count."""
     tasks = []
 
     def mapper(func, items):
@@ -215,6 +215,14 @@ def test_parts_on_a_mapper_give_the_one_batch_answers(field_set):
         tasks.append(len(items))
         return [func(t) for t in items]
 
+    if workers is not None:
+        mapper.workers = workers
+    return mapper, tasks
+
+
+def test_parts_on_a_mapper_give_the_one_batch_answers(field_set):
+    curves, bulk, _ = field_set
+    mapper, tasks = _serial_mapper()
     parts = R.invert_many(curves, speed_kmh=80.0, normal_load=1200.0, model="auto",
                           mapper=mapper)
     assert tasks == [2, 2]  # BL, Eyring and the screen in parts; then the Maxwell fits
@@ -348,10 +356,7 @@ def test_short_curves_give_the_same_bits_alone_in_a_batch_and_on_a_mapper(field_
     short = _short_curves(field_set)
     kw = dict(speed_kmh=80.0, normal_load=1200.0, model="auto")
     together = R.invert_many([*short, curves[0]], **kw)
-
-    def mapper(func, items):
-        return [func(t) for t in items]
-
+    mapper, _ = _serial_mapper()
     mapped = R.invert_many([*short, curves[0]], mapper=mapper, **kw)
     for i, c in enumerate(short):
         alone = R.invert_many([c], **kw)[0]
@@ -371,10 +376,7 @@ def test_no_app_h_table_unless_a_curve_gets_a_maxwell_fit(field_set, monkeypatch
     orig = viscoelastic._eyring_table
     monkeypatch.setattr(viscoelastic, "_eyring_table",
                         lambda: calls.append(1) or orig())
-
-    def mapper(func, items):
-        return [func(t) for t in items]
-
+    mapper, _ = _serial_mapper()
     R.invert_many(eyring_only, speed_kmh=80.0, normal_load=1200.0, model="auto",
                   mapper=mapper)
     assert calls == []
@@ -389,14 +391,7 @@ def test_parts_are_a_multiple_of_the_worker_count():
 
 def test_parts_on_a_mapper_with_workers_give_the_one_batch_answers(field_set):
     curves, bulk, _ = field_set
-    tasks = []
-
-    def mapper(func, items):
-        items = list(items)
-        tasks.append(len(items))
-        return [func(t) for t in items]
-
-    mapper.workers = 3
+    mapper, tasks = _serial_mapper(workers=3)
     parts = R.invert_many(curves, speed_kmh=80.0, normal_load=1200.0, model="auto",
                           mapper=mapper)
     assert tasks[0] == 3 and all(t % 3 == 0 or t < 3 for t in tasks)
