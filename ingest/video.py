@@ -91,6 +91,23 @@ def _probe(path: Path) -> tuple[int | None, int | None, int | None]:
         cap.release()
 
 
+def segment_listing(run_path: Path, camera: int) -> tuple[list[int], list[int]] | None:
+    """The segment numbers present in ``run_path/<camera>/`` and the holes in their
+    sequence from ``000``, by file names only (nothing is opened, no OpenCV).
+
+    Returns None when the camera has no video folder; ``([], [])`` when the folder holds
+    no ``NNN.avi`` file.  Used for the run's notes (a camera whose frame log is present
+    but whose video is not, contract A.2), before any clip is cut.
+    """
+    folder = Path(run_path) / str(camera)
+    if not folder.is_dir():
+        return None
+    present = sorted(int(m.group(1)) for p in folder.iterdir()
+                     if (m := _SEGMENT_RE.match(p.name)) and (p.is_file() or p.is_symlink()))
+    holes = sorted(set(range(present[-1] + 1)) - set(present)) if present else []
+    return present, holes
+
+
 def index_camera(run_path: Path, camera: int) -> CameraVideo | None:
     """Index ``run_path/<camera>/*.avi``; ``None`` if the camera has no video folder."""
     folder = Path(run_path) / str(camera)

@@ -17,7 +17,8 @@ import numpy as np
 
 from ..ingest.calibration import CalibrationError, load_calibration
 from ..ingest.campaign import RunSpec
-from ..ingest.readers import LogError, MissingLogError, read_log
+from ..ingest.readers import LOG_FILES, LogError, MissingLogError, read_log
+from ..ingest.video import segment_listing
 from .config import Config
 from .cycles import cut_cycles
 from .diagnose import overlap_warnings, run_warnings
@@ -160,6 +161,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         logs, issues = read_run_logs(spec, cfg)
         res.log_issues = issues
         spans = {spec.log_path(k).name: _span(t) for k, t in logs.items()}
+        logs_present = {k: t is not None and len(t) > 0 for k, t in logs.items()}
         release_free_memory()
         # the force, counter and tacho logs are given up to synchronise (memory: it frees
         # each one as soon as it is on the grid)
@@ -180,6 +182,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.warnings = run_warnings([c.row for c in cycles], time_base)
         res.warnings += overlap_warnings(spans)
         res.warnings += sync_warnings
+        res.notes += video_notes(spec, logs_present)
         if isinstance(meta, dict) and meta.get("_error"):
             res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
         if str(issues.get("tacho.log", "")).startswith("absent"):
@@ -204,6 +207,39 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.error = f"{spec.path}: unexpected {type(exc).__name__}: {exc}"
         res.notes.append(traceback.format_exc(limit=8))
     return res
+
+
+def video_notes(spec: RunSpec, logs_present: dict) -> list[str]:
+    """Notes on cameras whose frame log is present but whose video is not (contract A.2:
+    "a camera's AVI files may be missing while its frame log is present").
+
+    Such a run is processed as any other (the frame numbers of ``classifier.csv`` come
+    from the frame log); the note tells the reviewer why a curve has no clip
+    (camera 1) or no spectral frames (cameras 2 and 3), or why part of a clip shows
+    placeholder frames (a segment missing from the sequence).  File names only: the
+    segments are opened by the clip and MCAP writers, which draw a placeholder for a
+    frame they cannot read.
+    """
+    out, without = [], []
+    for camera in (1, 2, 3):
+        if not logs_present.get(f"frames{camera}"):
+            continue
+        listing = segment_listing(spec.path, camera)
+        if listing is None or not listing[0]:
+            without.append(camera)
+        elif listing[1]:
+            names = ", ".join(f"{n:03d}.avi" for n in listing[1][:5])
+            more = f" and {len(listing[1]) - 5} more" if len(listing[1]) > 5 else ""
+            out.append(f"camera {camera}: segment(s) {names}{more} missing from "
+                       f"{camera}/; their frames are placeholders in the clips")
+    if without:
+        logs = ", ".join(LOG_FILES[f"frames{c}"] for c in without)
+        folders = ", ".join(f"{c}/" for c in without)
+        what = "; no clips (camera 1)" if 1 in without else ""
+        out.insert(0, f"camera(s) {', '.join(map(str, without))}: frame log(s) {logs} "
+                      f"present, no NNN.avi in {folders}{what}; frame numbers are kept "
+                      "in classifier.csv")
+    return out
 
 
 def export_signals(synced, cut, gps, cfg: Config) -> dict:
