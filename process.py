@@ -33,7 +33,7 @@ from .reports.writer import check_skip, write_outputs, write_run_outputs
 
 #: top-level outputs of OUT besides the per-run folders (output contract B)
 _TOP_LEVEL = ("manifest.json", "classifier.csv", "classifier.csvt", "runs.csv",
-              "provenance.json", "campaign.kml", "campaign.kmz", "rheology.csv",
+              "provenance.json", "campaign.kml", "campaign_layers.kml", "campaign.kmz", "rheology.csv",
               "predictions.csv", "report", "spectral", "spectral_friction.csv",
               "spectral.kmz", "spectral_model.json", *STATISTICS_FILES)
 _TOP_LEVEL_SUFFIXES = (".csv", ".kml", ".kmz", ".json")

@@ -20,7 +20,13 @@ A link is written only when its file exists (``picture_path``, ``tsv_path``,
 clips`` or for a run without video no balloon names a clip.  No link leaves the
 machine: icons and legend are packed in the KMZ (works offline).
 
-Layout of ``doc.kml`` (OGC KML 2.2, validated against the schema in the tests)::
+Two documents (OGC KML 2.2, validated against the schema in the tests).  Output
+contract B asks for "one Placemark per valid curve at its start position": the main
+document (``campaign.kml``, the KMZ's ``doc.kml``) holds exactly those and nothing
+else, so that a tool or a script counting its Placemarks finds the valid curves; the
+tracks, the rejected cycles and the other stages' layers are in the layers document
+(``campaign_layers.kml`` beside the KML, ``layers.kml`` inside the KMZ), which the
+main document links (Google Earth shows it in the same tree, under "more layers")::
 
     Document            name, Snippet, description (legend: classes and COF limits),
                         LookAt over all curves, styles
@@ -29,10 +35,23 @@ Layout of ``doc.kml`` (OGC KML 2.2, validated against the schema in the tests)::
         Folder <run>    description (track, direction, counts), LookAt
           Document "<class> - <night>/<run>"    a Placemark per valid, located curve
                                                  (and the typed Schema "curve")
+      Folder "more layers"
+        NetworkLink                             -> the layers document
+
+    Document            (layers) name, Snippet, LookAt, styles
+      Folder <night>
+        Folder <run>
           Folder "track - <night>/<run>"        the GPS track, one coloured line per curve
           Document "rejected - <night>/<run>"   (hidden) a grey Placemark per located
                                                  invalid curve, its reasons in words
       Folder <extra layer>                      :class:`KmlLayer` of other engineers
+
+The NetworkLink sits in a Folder, not at the top of the document: GDAL's LIBKML driver
+(QGIS) reads a KMZ whose document has a top-level NetworkLink as one of its own
+multi-layer KMZs, only the linked files, and would lose the curves.  GDAL reads the
+main document's curves from either file, and the layers document on its own.  A
+campaign with no track, no located rejected cycle and no extra layer has no layers
+document and no link.
 
 Folder names are unique (a GIS tool makes a layer of each: ``high - 2008-10-14_x/231507``,
 not ``high (#2)``).  Placemark labels are the short cycle number (``12``), shown on
@@ -81,6 +100,11 @@ INVALID_COLOUR = "ff909090"
 CLASS_ORDER = ("high", "medium", "low")
 ICON_MEMBER = "files/circle.png"
 LEGEND_MEMBER = "files/legend.png"
+#: The layers document (tracks, rejected cycles, extra layers): its member in the KMZ
+#: (beside ``doc.kml``, so its relative links resolve as those of ``doc.kml``) and, for
+#: ``campaign.kml``, the file beside it.
+LAYERS_MEMBER = "layers.kml"
+LAYERS_KML = "campaign_layers.kml"
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 #: Width [px] of the pictures packed into the KMZ.
 PICTURE_WIDTH = 640
@@ -542,20 +566,24 @@ def _links(row, mode: str, packed: frozenset) -> dict:
 
 def build_kml_document(classifier: pd.DataFrame, tracks=None, pictures=frozenset(), *,
                        mode: str = "kmz", limits=(LOW_LIMIT, HIGH_LIMIT),
-                       extra_layers=(), kmz_name: str = "campaign.kmz") -> bytes:
-    """Build the KML document (UTF-8 bytes) of ``campaign.kmz`` or ``campaign.kml``.
+                       extra_layers=(), kmz_name: str = "campaign.kmz",
+                       part: str = "curves", layers_name: str = LAYERS_KML) -> bytes:
+    """Build a KML document (UTF-8 bytes) of ``campaign.kmz`` or ``campaign.kml``.
 
-    One mode of :func:`build_kml_documents` (same parameters; ``mode``: which file).
+    One mode of :func:`build_kml_documents` (same parameters; ``mode``: which file,
+    ``part``: the main or the layers document).
     """
     if mode not in ("kmz", "kml"):
         raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', 'kml'.")
     return build_kml_documents(classifier, tracks, pictures, modes=(mode,), limits=limits,
-                               extra_layers=extra_layers, kmz_name=kmz_name)[mode]
+                               extra_layers=extra_layers, kmz_name=kmz_name,
+                               part=part, layers_name=layers_name)[mode]
 
 
 def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozenset(), *,
                         modes=("kml", "kmz"), limits=(LOW_LIMIT, HIGH_LIMIT),
-                        extra_layers=(), kmz_name: str = "campaign.kmz") -> dict:
+                        extra_layers=(), kmz_name: str = "campaign.kmz",
+                        part: str = "curves", layers_name: str = LAYERS_KML) -> dict:
     """Build the KML documents (UTF-8 bytes) of ``campaign.kml`` and ``campaign.kmz``.
 
     The document is written once for all ``modes`` as KML text (:class:`_TextKml`: the
@@ -584,6 +612,12 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
         Extra top-level folders, after the nights.
     kmz_name : str
         The KMZ's file name, for the icon links of the KML.
+    part : {'curves', 'layers'}
+        The main document (a Placemark per valid located curve and nothing else, as
+        output contract B asks, with a NetworkLink to the layers document) or the
+        layers document (tracks, rejected cycles, ``extra_layers``).
+    layers_name : str
+        The file name of the KML's layers document (its NetworkLink href).
 
     Returns
     -------
@@ -596,14 +630,23 @@ def build_kml_documents(classifier: pd.DataFrame, tracks=None, pictures=frozense
             raise ValueError(f"Invalid value {mode!r} for mode. Allowed values are 'kmz', "
                              "'kml'.")
     return _build(_TextKml(modes), classifier, tracks, pictures, modes=modes, limits=limits,
-                  extra_layers=extra_layers, kmz_name=kmz_name)
+                  extra_layers=extra_layers, kmz_name=kmz_name, part=part,
+                  layers_name=layers_name)
 
 
 def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
-           kmz_name) -> dict:
+           kmz_name, part="curves", layers_name=LAYERS_KML) -> dict:
     """The documents of :func:`build_kml_documents`, written through the builder ``b``
     (:class:`_TextKml`; :class:`_EtreeKml` is the plain reference).
+
+    ``part`` ``"curves"``: the main document (legend, a Placemark per valid located
+    curve, a NetworkLink to the layers document when it has anything); ``"layers"``:
+    the tracks, the rejected cycles and the extra layers (module docstring).
     """
+    if part not in ("curves", "layers"):
+        raise ValueError(f"Invalid value {part!r} for part. Allowed values are 'curves', "
+                         "'layers'.")
+    curves, layers = part == "curves", part == "layers"
     tracks = tracks or {}
     packed = frozenset(pictures)
     files = {m: "" if m == "kmz" else f"{kmz_name}/" for m in modes}
@@ -626,15 +669,23 @@ def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
     df = df[[c for c in ("night", "run", "seq", "friction_class", "lat", "lon", "track",
                          "direction", "_valid", "_located", "_pos") if c in df.columns]]
     n_ok = int((df["_valid"] & df["_located"]).sum())
-    b.leaf("name", "TriSpec traction curves")
-    b.leaf("open", "1")
-    b.leaf("Snippet", f"{n_ok} valid located curves of {len(df)} cycles, "
-           f"{df[['night', 'run']].drop_duplicates().shape[0]} runs", maxLines="1")
-    b.leaf("description", legend_html(limits))
+    n_bad = int((~df["_valid"] & df["_located"]).sum())
+    n_runs = df[['night', 'run']].drop_duplicates().shape[0]
+    if curves:
+        b.leaf("name", "TriSpec traction curves")
+        b.leaf("open", "1")
+        b.leaf("Snippet", f"{n_ok} valid located curves of {len(df)} cycles, "
+               f"{n_runs} runs", maxLines="1")
+        b.leaf("description", legend_html(limits))
+    else:
+        b.leaf("name", "TriSpec tracks, rejected cycles and other layers")
+        b.leaf("Snippet", f"measured tracks, {n_bad} rejected located cycles of "
+               f"{len(df)}, {n_runs} runs", maxLines="1")
     loc = df[df["_located"]]
     _lookat(b, pd.to_numeric(loc["lon"]), pd.to_numeric(loc["lat"]))
     _styles(b, {m: f + ICON_MEMBER for m, f in files.items()})
-    _screen_overlay(b, {m: f + LEGEND_MEMBER for m, f in files.items()})
+    if curves:
+        _screen_overlay(b, {m: f + LEGEND_MEMBER for m, f in files.items()})
     runs = sorted({(n, r) for n, r in zip(df["night"], df["run"], strict=True)}
                   | {(str(n), str(r)) for n, r in tracks})
     night_open = None
@@ -669,7 +720,7 @@ def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
             lons += list(np.asarray(trk["lon"], float)[keep])
             lats += list(np.asarray(trk["lat"], float)[keep])
         _lookat(b, lons, lats)
-        for cls in CLASS_ORDER:
+        for cls in CLASS_ORDER if curves else ():
             members = ok[ok["friction_class"] == cls]
             if members.empty:
                 continue
@@ -679,7 +730,7 @@ def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
                 row = records[pos]
                 _placemark(b, row, f"#curve_{cls}", _links_by_mode(row, modes, packed), sid)
             b.close()
-        if trk is not None and len(trk["lat"]) >= 2:
+        if layers and trk is not None and len(trk["lat"]) >= 2:
             b.open("Folder")
             b.leaf("name", f"track - {night}/{run}")
             t, lat, lon = (np.asarray(trk[k]) for k in ("utc_ns", "lat", "lon"))
@@ -716,7 +767,7 @@ def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
                 b.close()
                 b.close()
             b.close()
-        if not bad.empty:
+        if layers and not bad.empty:
             sid = _curve_container(b, f"rejected - {night}/{run}", hidden=True)
             for pos in bad["_pos"]:
                 row = records[pos]
@@ -726,10 +777,35 @@ def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
         b.close()   # the run's folder
     if night_open is not None:
         b.close()
-    for layer in extra_layers:
-        _extra_layer(b, layer)
+    if layers:
+        for layer in extra_layers:
+            _extra_layer(b, layer)
+    elif has_layers(tracks, n_bad, extra_layers):
+        # inside a Folder: GDAL's LIBKML driver (QGIS) takes a KMZ whose document has a
+        # NetworkLink at its top level for one of its own multi-layer KMZs and reads
+        # only the linked files, not the curves (checked with pyogrio)
+        b.open("Folder")
+        b.leaf("name", "more layers")
+        b.open("NetworkLink")
+        b.leaf("name", "tracks, rejected cycles and other layers")
+        b.leaf("open", "0")
+        b.leaf("Snippet", "the measured GPS track of each run with the stretch of every "
+               "curve, the rejected cycles (hidden) and the other stages' layers",
+               maxLines="1")
+        b.open("Link")
+        b.variant("href", {m: layers_name if m == "kml" else LAYERS_MEMBER for m in modes})
+        b.close()
+        b.close()
+        b.close()
     b.close()   # Document
     return b.documents()
+
+
+def has_layers(tracks, n_rejected: int, extra_layers) -> bool:
+    """Whether the layers document has anything: a track of two fixes or more, a
+    rejected located cycle, or an extra layer."""
+    return bool(n_rejected or tuple(extra_layers)
+                or any(len(t["lat"]) >= 2 for t in (tracks or {}).values()))
 
 
 def _serialisation_error(text):
@@ -1023,14 +1099,20 @@ def _kmz_pictures(df: pd.DataFrame, picture_dir) -> dict:
     return members
 
 
-def _write_kmz_archive(path: Path, doc: bytes, members: dict, limits) -> Path:
-    """The KMZ (zip) of ``doc``, icon, legend and the packed pictures, atomically."""
+def _write_kmz_archive(path: Path, doc: bytes, members: dict, limits,
+                       layers: bytes | None = None) -> Path:
+    """The KMZ (zip) of ``doc`` (first, as Google Earth and GDAL take the first KML of
+    the archive), the layers document, icon, legend and the packed pictures,
+    atomically."""
     path = Path(path)
     with atomic_path(path) as tmp:
         with zipfile.ZipFile(tmp, "w") as zf:
-            info = zipfile.ZipInfo("doc.kml", _ZIP_TIME)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, doc)
+            for name, data in (("doc.kml", doc), (LAYERS_MEMBER, layers)):
+                if data is None:
+                    continue
+                info = zipfile.ZipInfo(name, _ZIP_TIME)
+                info.compress_type = zipfile.ZIP_DEFLATED
+                zf.writestr(info, data)
             for name, data in ((ICON_MEMBER, icon_png()), (LEGEND_MEMBER, legend_png(limits))):
                 info = zipfile.ZipInfo(name, _ZIP_TIME)
                 zf.writestr(info, data)
@@ -1068,17 +1150,39 @@ def write_kmz(path, classifier: pd.DataFrame, tracks=None, picture_dir=None, *,
     """
     df = _with_paths(classifier, out_dir if out_dir is not None else picture_dir)
     members = _kmz_pictures(df, picture_dir)
-    doc = build_kml_document(df, tracks, frozenset(members), mode="kmz", limits=limits,
-                             extra_layers=extra_layers)
-    return _write_kmz_archive(path, doc, members, limits)
+    doc, layers = (build_kml_document(df, tracks, frozenset(members), mode="kmz",
+                                      limits=limits, extra_layers=extra_layers, part=part)
+                   for part in ("curves", "layers"))
+    return _write_kmz_archive(path, doc, members, limits,
+                              layers if _has_link(doc) else None)
+
+
+def _has_link(doc: bytes) -> bool:
+    """Whether the main document links the layers document (:func:`has_layers`)."""
+    return b"<NetworkLink>" in doc
+
+
+def layers_path(kml_path) -> Path:
+    """The layers document beside a KML: ``campaign.kml`` -> ``campaign_layers.kml``."""
+    kml_path = Path(kml_path)
+    return kml_path.with_name(f"{kml_path.stem}_layers.kml")
 
 
 def write_kml_file(path, classifier: pd.DataFrame, tracks=None, *, out_dir=None,
                    limits=(LOW_LIMIT, HIGH_LIMIT), extra_layers=()) -> Path:
-    """Write ``campaign.kml``: the KMZ's document with links to the files beside it."""
+    """Write ``campaign.kml`` (the KMZ's document with links to the files beside it) and,
+    when it links one, its layers document :func:`layers_path` beside it."""
     path = Path(path)
     df = _with_paths(classifier, out_dir if out_dir is not None else path.parent)
-    doc = build_kml_document(df, tracks, mode="kml", limits=limits, extra_layers=extra_layers)
+    lname = layers_path(path).name
+    doc, layers = (build_kml_document(df, tracks, mode="kml", limits=limits,
+                                      extra_layers=extra_layers, part=part,
+                                      layers_name=lname)
+                   for part in ("curves", "layers"))
+    if _has_link(doc):
+        atomic_write_bytes(layers_path(path), layers)
+    else:
+        layers_path(path).unlink(missing_ok=True)
     atomic_write_bytes(path, doc)
     return path
 
@@ -1096,11 +1200,19 @@ def write_kml_and_kmz(kml_path, kmz_path, classifier: pd.DataFrame, tracks=None,
     kml_path, kmz_path = Path(kml_path), Path(kmz_path)
     df = _with_paths(classifier, out_dir if out_dir is not None else picture_dir)
     members = _kmz_pictures(df, picture_dir)
-    docs = build_kml_documents(df, tracks, frozenset(members), modes=("kml", "kmz"),
-                               limits=limits, extra_layers=extra_layers,
-                               kmz_name=kmz_path.name)
+    docs, layers = (build_kml_documents(df, tracks, frozenset(members), modes=("kml", "kmz"),
+                                        limits=limits, extra_layers=extra_layers,
+                                        kmz_name=kmz_path.name, part=part,
+                                        layers_name=layers_path(kml_path).name)
+                    for part in ("curves", "layers"))
+    linked = _has_link(docs["kml"])
+    if linked:  # before the document that links it
+        atomic_write_bytes(layers_path(kml_path), layers["kml"])
+    else:  # nothing to link: no layers file of an earlier invocation left behind
+        layers_path(kml_path).unlink(missing_ok=True)
     atomic_write_bytes(kml_path, docs["kml"])
     if progress is not None:
         progress()
-    _write_kmz_archive(kmz_path, docs["kmz"], members, limits)
+    _write_kmz_archive(kmz_path, docs["kmz"], members, limits,
+                       layers["kmz"] if linked else None)
     return kml_path, kmz_path

@@ -15,9 +15,12 @@ Per run (:func:`write_run_outputs`)::
 Per campaign (:func:`write_outputs`)::
 
     OUT/classifier.csv (+ .csvt types)  OUT/runs.csv  OUT/provenance.json  statistics
-    OUT/campaign.kmz                       folders, pictures, track, legend (reports.kmz);
-                                           packs the pictures only when they were written
+    OUT/campaign.kmz                       a Placemark per valid curve, pictures, legend,
+                                           and layers.kml (tracks, rejected cycles,
+                                           predictions) linked (reports.kmz); packs the
+                                           pictures only when they were written
     OUT/campaign.kml                       the same document, linking the files beside it
+    OUT/campaign_layers.kml                the layers document for campaign.kml
     OUT/report/index.html, night_*.html    statistics report (reports.report_html)
     OUT/report/img/*.png                   its plots                          [report]
 

@@ -138,7 +138,8 @@ def _hrefs_of_kml(text: str):
 
 
 def dead_links(out: Path) -> list[str]:
-    """Links of the report pages, ``campaign.kml`` and the KMZ's ``doc.kml`` that do not
+    """Links of the report pages, ``campaign.kml`` (and its layers file) and the KMZ's
+    documents (``doc.kml``, ``layers.kml``) that do not
     resolve, as Google Earth and a browser resolve them (a KMZ's relative links inside
     the archive, ``../`` next to it; ``x.kmz/member`` inside that KMZ), and any link
     leaving the machine (``http``).
@@ -177,11 +178,12 @@ def dead_links(out: Path) -> list[str]:
         p.feed(page.read_text(encoding="utf-8"))
         for href in [x for x in p.links if x] + [i.get("src") for i in p.images]:
             check(href, page.parent, page.name)
-    if (out / "campaign.kml").is_file():
-        for href in _hrefs_of_kml((out / "campaign.kml").read_text(encoding="utf-8")):
-            check(href, out, "campaign.kml")
-    if members:
-        doc = zipfile.ZipFile(kmz).read("doc.kml").decode("utf-8")
+    for name in ("campaign.kml", "campaign_layers.kml"):
+        if (out / name).is_file():
+            for href in _hrefs_of_kml((out / name).read_text(encoding="utf-8")):
+                check(href, out, name)
+    for member in sorted(m for m in members if m.endswith(".kml")):  # doc.kml, layers.kml
+        doc = zipfile.ZipFile(kmz).read(member).decode("utf-8")
         for href in _hrefs_of_kml(doc):
-            check(href, out, "campaign.kmz", in_kmz=True)
+            check(href, out, f"campaign.kmz/{member}", in_kmz=True)
     return bad

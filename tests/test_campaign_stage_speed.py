@@ -28,6 +28,7 @@ from trispec import atomic, manifest
 from trispec.pipeline import kde
 from trispec.reports import classifier as classifier_mod
 from trispec.reports import curves, kmz
+from trispec.pipeline.stats import valid_mask
 from trispec.reports.predictions import DETECTION_STYLES, predictions_kml_folder
 
 HOSTILE = ["a & b", "<tag>", "x > y", 'q"uote', "it's", "\r\n\tcr", "\u00fc\u00df \u2603",
@@ -134,11 +135,13 @@ def _layers():
             kmz.KmlLayer("empty"))
 
 
+@pytest.mark.parametrize("part", ["curves", "layers"])
 @pytest.mark.parametrize("modes", [("kml", "kmz"), ("kml",), ("kmz",)])
-def test_kml_documents_equal_the_elementtree_build(modes):
+def test_kml_documents_equal_the_elementtree_build(modes, part):
     df = _hostile_classifier()
     packed = frozenset({df.curve_id[1], df.curve_id[9]})
-    kw = dict(modes=modes, limits=(0.1, 0.2), extra_layers=_layers(), kmz_name="c&mp.kmz")
+    kw = dict(modes=modes, limits=(0.1, 0.2), extra_layers=_layers(), kmz_name="c&mp.kmz",
+              part=part, layers_name="l&yers.kml")
     for data, tracks in ((df, _tracks()), (df.iloc[:0], None), (df.iloc[:0], _tracks()),
                          (df.drop(columns=["track", "direction", "clip_path"]), None)):
         got = kmz.build_kml_documents(data, tracks, packed, **kw)
@@ -152,11 +155,18 @@ def test_kml_selections_on_few_columns_keep_the_rows():
     """
     df = _hostile_classifier()
     df["_extra"] = "x"
-    got = kmz.build_kml_documents(df, _tracks(), modes=("kml",))["kml"]
-    assert got == kmz._build(kmz._EtreeKml(("kml",)), df, _tracks(), frozenset(),
-                             modes=("kml",), limits=(kmz.LOW_LIMIT, kmz.HIGH_LIMIT),
-                             extra_layers=(), kmz_name="campaign.kmz")["kml"]
-    assert got.count(b"<Placemark") == 3 * 6 + 1 + 5   # located curves, track, segments
+    counts = {}
+    for part in ("curves", "layers"):
+        got = kmz.build_kml_documents(df, _tracks(), modes=("kml",), part=part)["kml"]
+        assert got == kmz._build(kmz._EtreeKml(("kml",)), df, _tracks(), frozenset(),
+                                 modes=("kml",), limits=(kmz.LOW_LIMIT, kmz.HIGH_LIMIT),
+                                 extra_layers=(), kmz_name="campaign.kmz", part=part)["kml"]
+        counts[part] = got.count(b"<Placemark")
+    located = pd.to_numeric(df["lat"], errors="coerce").notna()
+    # the main document: a Placemark per valid located curve and nothing else
+    assert counts["curves"] == int((valid_mask(df) & located).sum())
+    # both: located curves (valid and rejected), track, segments
+    assert counts["curves"] + counts["layers"] == 3 * 6 + 1 + 5
 
 
 # ----------------------------------------------------------------- JSON of the records

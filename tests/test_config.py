@@ -74,10 +74,13 @@ def test_kml_reads_text_false_as_invalid(tmp_path):
 
     ns = "{http://www.opengis.net/kml/2.2}"
     folder = {}
-    for d in ET.parse(tmp_path / "c.kml").getroot().iter(f"{ns}Document"):
-        for pm in d.findall(f"{ns}Placemark"):
-            cid = next(s.text for s in pm.iter(f"{ns}SimpleData") if s.get("name") == "curve_id")
-            folder[cid] = d.findtext(f"{ns}name")
+    # the rejected cycles are in the layers document beside the KML
+    for f in ("c.kml", "c_layers.kml"):
+        for d in ET.parse(tmp_path / f).getroot().iter(f"{ns}Document"):
+            for pm in d.findall(f"{ns}Placemark"):
+                cid = next(s.text for s in pm.iter(f"{ns}SimpleData")
+                           if s.get("name") == "curve_id")
+                folder[cid] = d.findtext(f"{ns}name")
     # "false" as text is invalid: n/r/0001 only in the hidden rejected folder
     assert folder == {"n/r/0001": "rejected - n/r", "n/r/0002": "high - n/r"}
 

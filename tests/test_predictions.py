@@ -396,7 +396,12 @@ def test_predictions_kml_layer_goes_into_the_kmz(table):
     layer = predictions_kml_layer(table, clf)
     assert len(layer.points) == 28 and not layer.visible
     assert {p.colour for p in layer.points} <= set(DETECTION_STYLES.values())
-    doc = build_kml_document(clf.iloc[:0], extra_layers=(layer,))
+    main = ET.fromstring(build_kml_document(clf.iloc[:0], extra_layers=(layer,)))
+    ns = {"k": "http://www.opengis.net/kml/2.2"}
+    # the main document links the layers document, which holds the layer
+    assert main.findall(".//k:NetworkLink/k:Link/k:href", ns)[0].text == "layers.kml"
+    assert not main.findall(".//k:Placemark", ns)
+    doc = build_kml_document(clf.iloc[:0], extra_layers=(layer,), part="layers")
     root = ET.fromstring(doc)
     ns = {"k": "http://www.opengis.net/kml/2.2"}
     names = [f.findtext("k:name", namespaces=ns) for f in root.iter(f"{{{ns['k']}}}Folder")]

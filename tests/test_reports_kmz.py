@@ -34,11 +34,11 @@ def _valid(df):
     return df[v & df["lat"].notna()].set_index("curve_id")
 
 
-def _placemarks(kmz_path):
-    """(folder path, placemark) of every Placemark, via fastkml."""
+def _placemarks(kmz_path, member="doc.kml"):
+    """(folder path, placemark) of every Placemark of a document of the KMZ, via fastkml."""
     from fastkml import kml
 
-    data = zipfile.ZipFile(kmz_path).read("doc.kml")
+    data = zipfile.ZipFile(kmz_path).read(member)
     doc = kml.KML.from_string(data).features[0]
 
     def walk(f, path):
@@ -73,10 +73,65 @@ def test_schema_valid(which, sim, sample, tmp_path):
     from fastkml.validator import validate
 
     out = sim[3] if which == "sim" else sample[2]
-    doc = tmp_path / "doc.kml"
-    doc.write_bytes(zipfile.ZipFile(out / "campaign.kmz").read("doc.kml"))
-    assert validate(file_to_validate=str(doc)) is True
+    for member in ("doc.kml", "layers.kml"):
+        doc = tmp_path / member
+        doc.write_bytes(zipfile.ZipFile(out / "campaign.kmz").read(member))
+        assert validate(file_to_validate=str(doc)) is True
+    for name in ("campaign.kml", "campaign_layers.kml"):
+        assert validate(file_to_validate=str(out / name)) is True
     assert zipfile.ZipFile(out / "campaign.kmz").namelist()[0] == "doc.kml"
+
+
+@pytest.mark.parametrize("which", ["sim", "sample"])
+def test_main_document_has_one_placemark_per_valid_curve_and_links_the_layers(
+        which, sim, sample):
+    """Output contract B: one Placemark per valid curve at its start position; the
+    tracks, the rejected cycles and the predictions are in the linked layers document,
+    which both files reach (the KML the file beside it, the KMZ its own member)."""
+    import xml.etree.ElementTree as ET
+
+    df, out = (sim[2], sim[3]) if which == "sim" else (sample[1], sample[2])
+    valid = _valid(df)
+    kmz = zipfile.ZipFile(out / "campaign.kmz")
+    ns = {"k": "http://www.opengis.net/kml/2.2"}
+    for name, data, target in (
+            ("kml", (out / "campaign.kml").read_bytes(), "campaign_layers.kml"),
+            ("kmz", kmz.read("doc.kml"), "layers.kml")):
+        root = ET.fromstring(data)
+        marks = root.findall(".//k:Placemark", ns)
+        assert len(marks) == len(valid), name
+        ids = sorted(m.find(".//k:SimpleData[@name='curve_id']", ns).text for m in marks)
+        assert ids == sorted(valid.index), name
+        for m in marks:
+            cid = m.find(".//k:SimpleData[@name='curve_id']", ns).text
+            lon, lat = map(float, m.find("k:Point/k:coordinates", ns).text.split(",")[:2])
+            assert lat == pytest.approx(valid.loc[cid, "lat"], abs=1e-6)
+            assert lon == pytest.approx(valid.loc[cid, "lon"], abs=1e-6)
+        hrefs = [h.text for h in root.findall(".//k:NetworkLink/k:Link/k:href", ns)]
+        assert hrefs == [target], name
+    assert (out / "campaign_layers.kml").is_file()
+    assert "layers.kml" in kmz.namelist()
+    layers = ET.fromstring(kmz.read("layers.kml"))
+    names = [n.text for n in layers.iter("{http://www.opengis.net/kml/2.2}name")]
+    assert any(n and n.startswith("track - ") for n in names)
+
+
+def test_no_layers_no_link_and_no_stale_layers_file(tmp_path):
+    """A campaign without tracks, rejected cycles or extra layers: no NetworkLink, no
+    layers file (and one of an earlier invocation is removed)."""
+    from trispec.reports.kmz import write_kml_and_kmz
+
+    df = pd.DataFrame({"curve_id": ["n/r/0001"], "night": ["n"], "run": ["r"], "seq": [1],
+                       "valid": [True], "friction_class": ["high"], "reject_reason": [""],
+                       "lat": [51.9], "lon": [4.4], "start_utc": ["2008-10-14T22:00:00Z"],
+                       "stop_utc": ["2008-10-14T22:00:06Z"], "cof_half_slip": [0.25]})
+    (tmp_path / "campaign_layers.kml").write_text("stale")
+    write_kml_and_kmz(tmp_path / "campaign.kml", tmp_path / "campaign.kmz", df,
+                      out_dir=tmp_path)
+    assert b"NetworkLink" not in (tmp_path / "campaign.kml").read_bytes()
+    assert not (tmp_path / "campaign_layers.kml").exists()
+    assert zipfile.ZipFile(tmp_path / "campaign.kmz").namelist()[0] == "doc.kml"
+    assert "layers.kml" not in zipfile.ZipFile(tmp_path / "campaign.kmz").namelist()
 
 
 def test_gdal_reads_one_point_per_valid_curve(sim):
@@ -112,8 +167,6 @@ def test_folders_timestamps_styles_and_pictures(sim):
     kmz = zipfile.ZipFile(out / "campaign.kmz")
     points = [(p, pm) for p, pm in _placemarks(out / "campaign.kmz")
               if type(pm.geometry).__name__ == "Point"]
-    points = [(p, pm) for p, pm in points if not p[-1][0].startswith("rejected")
-              and not p[0][0].startswith("predictions")]  # another stage's layer
     assert len(points) == len(valid)
     for path, pm in points:
         cid = _data(pm)["curve_id"]
@@ -133,7 +186,7 @@ def test_folders_timestamps_styles_and_pictures(sim):
 def test_track_lines_coloured_by_class(sim):
     _, result, df, out = sim
     valid = _valid(df)
-    lines = [(p, pm) for p, pm in _placemarks(out / "campaign.kmz")
+    lines = [(p, pm) for p, pm in _placemarks(out / "campaign.kmz", "layers.kml")
              if type(pm.geometry).__name__ == "LineString"]
     per_curve = {pm.snippet.text if hasattr(pm.snippet, "text") else str(pm.snippet): pm
                  for p, pm in lines if pm.name != "measured track"}
@@ -155,7 +208,8 @@ def test_invalid_curves_hidden_with_reasons(sample):
     _, df, out = sample
     inv = df[(df["valid"].astype(str).str.lower() != "true") & df["lat"].notna()]
     assert len(inv) > 0
-    marks = {_data(pm)["curve_id"]: (p, pm) for p, pm in _placemarks(out / "campaign.kmz")
+    marks = {_data(pm)["curve_id"]: (p, pm)
+             for p, pm in _placemarks(out / "campaign.kmz", "layers.kml")
              if p and p[-1][0].startswith("rejected - ")}
     assert sorted(marks) == sorted(inv["curve_id"])
     for row in inv.itertuples():

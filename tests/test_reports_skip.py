@@ -63,7 +63,7 @@ def test_skip_leaves_out_exactly_those(sim, tmp_path, skip):
     members = zipfile.ZipFile(out / "campaign.kmz").namelist()
     ref_members = zipfile.ZipFile(full / "campaign.kmz").namelist()
     # the KMZ packs the pictures only when they were drawn
-    assert members == (["doc.kml", "files/circle.png", "files/legend.png"]
+    assert members == (["doc.kml", "layers.kml", "files/circle.png", "files/legend.png"]
                        if "pictures" in skip else ref_members)
     assert len(ref_members) > 1
 

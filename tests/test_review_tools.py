@@ -46,10 +46,12 @@ def kml_schema():
     return lxml_etree.XMLSchema(lxml_etree.parse(str(xsd)))
 
 
-def _doc(out, which):
+def _doc(out, which, part="curves"):
+    """The main document (``part="curves"``) or the layers document of a file."""
     if which == "kmz":
-        return zipfile.ZipFile(out / "campaign.kmz").read("doc.kml")
-    return (out / "campaign.kml").read_bytes()
+        return zipfile.ZipFile(out / "campaign.kmz").read(
+            "doc.kml" if part == "curves" else "layers.kml")
+    return (out / ("campaign.kml" if part == "curves" else "campaign_layers.kml")).read_bytes()
 
 
 def _outs(sim, sample):
@@ -57,10 +59,11 @@ def _outs(sim, sample):
 
 
 # ----------------------------------------------------------------------- KML / KMZ
+@pytest.mark.parametrize("part", ["curves", "layers"])
 @pytest.mark.parametrize("which", ["kmz", "kml"])
 @pytest.mark.parametrize("campaign", ["sim", "sample"])
-def test_kml_22_schema_valid(kml_schema, sim, sample, which, campaign):
-    doc = lxml_etree.fromstring(_doc(_outs(sim, sample)[campaign], which))
+def test_kml_22_schema_valid(kml_schema, sim, sample, which, campaign, part):
+    doc = lxml_etree.fromstring(_doc(_outs(sim, sample)[campaign], which, part))
     ok = kml_schema.validate(doc)
     assert ok, [str(e) for e in kml_schema.error_log][:5]
 
@@ -86,12 +89,16 @@ def _content(data: bytes):
 @pytest.mark.parametrize("campaign", ["sim", "sample"])
 def test_kml_has_the_kmz_content(sim, sample, campaign):
     out = _outs(sim, sample)[campaign]
-    a, b = _content(_doc(out, "kmz")), _content(_doc(out, "kml"))
-    assert a == b
-    kinds = {p[-1].split(" - ")[0] for p, *_ in a}
-    assert {"track"} <= kinds and kinds & {"high", "medium", "low"}
+    kinds = {}
+    for part in ("curves", "layers"):
+        a, b = _content(_doc(out, "kmz", part)), _content(_doc(out, "kml", part))
+        assert a == b
+        kinds[part] = {p[-1].split(" - ")[0] for p, *_ in a}
+    # the main document holds the valid curves only (contract B), the rest is linked
+    assert kinds["curves"] and kinds["curves"] <= {"high", "medium", "low"}
+    assert "track" in kinds["layers"] and not kinds["layers"] & {"high", "medium", "low"}
     if campaign == "sample":
-        assert "rejected" in kinds
+        assert "rejected" in kinds["layers"]
 
 
 @pytest.mark.parametrize("campaign", ["sim", "sample"])
@@ -124,7 +131,7 @@ def test_clip_links_only_where_clips_exist(sim, sample):
 def test_rejected_curves_have_picture_and_reason_in_words(sample):
     _, df, out = sample
     kmz = zipfile.ZipFile(out / "campaign.kmz")
-    root = ET.fromstring(kmz.read("doc.kml"))
+    root = ET.fromstring(kmz.read("layers.kml"))
     rej = [d for d in root.iter(f"{NS}Document")
            if (d.findtext(f"{NS}name") or "").startswith("rejected - ")]
     assert rej and all(d.findtext(f"{NS}visibility") == "0" for d in rej)
@@ -199,9 +206,13 @@ def test_extra_layers(sim, tmp_path, kml_schema):
                                                          data=(("peak_nm", "530"),)),),
                      lines=(KmlLine("l1", (4.3, 4.31), (51.9, 51.91)),))
     path = write_kmz(tmp_path / "x.kmz", df, None, out_dir=out, extra_layers=(layer,))
-    doc = lxml_etree.fromstring(zipfile.ZipFile(path).read("doc.kml"))
-    assert kml_schema.validate(doc), [str(e) for e in kml_schema.error_log][:5]
-    meta, _, geom, fields = raw.read(path, layer="spectra <test>")
+    for member in ("doc.kml", "layers.kml"):
+        doc = lxml_etree.fromstring(zipfile.ZipFile(path).read(member))
+        assert kml_schema.validate(doc), [str(e) for e in kml_schema.error_log][:5]
+    # the extra layers are in the linked layers document; GDAL reads it on its own
+    tmp_layers = tmp_path / "layers.kml"
+    tmp_layers.write_bytes(zipfile.ZipFile(path).read("layers.kml"))
+    meta, _, geom, fields = raw.read(tmp_layers, layer="spectra <test>")
     assert len(geom) == 2 and "s1" in list(fields[list(meta["fields"]).index("Name")])
 
 
