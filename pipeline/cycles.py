@@ -55,7 +55,8 @@ import numpy as np
 from .config import Config
 from .stats import classify_cof
 from .reasons import REASONS
-from .sync import _INTERP_CHUNK, SyncedRun, cumsum0, rd_to_wgs84, wheel_down_level
+from .sync import (_INTERP_CHUNK, POSITION_SOURCES, SyncedRun, cumsum0, rd_to_wgs84,
+                   wheel_down_level)
 
 #: Order in which reasons are listed when a cycle has several (``reasons.REASONS``).
 REASON_ORDER = tuple(REASONS)
@@ -383,6 +384,9 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
     for sign, a, b, peak, z_in, z_out, zs_in, zs_out, r_in, r_out in raw:
         if use_slip:
             z_in, z_out = zs_in, zs_out
+        pk_s = float(sign * s[peak])
+        z_in = _bent_zero(sign * s, z_in, pk_s, -1, max(0, a - max(int(0.4 * (b - a)), 5)))
+        z_out = _bent_zero(sign * s, z_out, pk_s, +1, min(n - 1, b + max(int(0.4 * (b - a)), 5)))
         cut_in = a == 0 or not finite[max(a - 1, 0)] or (np.isfinite(z_in) and z_in < 0)
         cut_out = b >= n or not finite[min(b, n - 1)] or (
             np.isfinite(z_out) and z_out > n - 1)
@@ -392,6 +396,45 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
                               bool(cut_out), r_in, r_out))
     out.sort(key=lambda e: e.a)
     return out
+
+
+#: A flank line's zero where the slip is still above this share of the peak (median of
+#: +-5 samples) lies on a flank that bends towards zero ...
+BEND_LEVEL = 0.03
+#: ... and is moved outwards to where the slip has come down to this share of the peak.
+BEND_ZERO_LEVEL = 0.01
+
+
+def _bent_zero(s: np.ndarray, z: float, peak: float, direction: int, limit: int) -> float:
+    """The zero of an excursion's flank where the flank is not straight.
+
+    The flank lines (:func:`_flank_zero`, over 15-60 % of the peak) find the zero of a
+    straight ramp to a few milliseconds.  A ramp that bends towards zero (an S-curve
+    as a jerk-limited drive runs it, an exponential ramp) leaves zero slowly: its line
+    meets zero ~0.15 step (S-curve) to ~0.3 step (e^3x) inside the excursion, where the
+    slip is still 6-15 % of its peak, so the cycle would start 0.2-0.5 s late (a
+    recorder written from the contract alone).  Where the slip at the line zero is
+    above :data:`BEND_LEVEL` of the peak, the zero is moved outwards (``direction`` -1
+    before the excursion, +1 after it, not beyond ``limit``) to the first sample at
+    which the slip is down to :data:`BEND_ZERO_LEVEL` of it.  On a straight flank the
+    slip at the line zero is zero within its noise and nothing moves.
+
+    ``s`` is the slip, positive on the excursion's side; ``z`` a fractional index.
+    """
+    if not np.isfinite(z) or not peak > 0:
+        return z
+    i0 = int(round(z))
+    if i0 < 0 or i0 >= len(s):
+        return z
+    near = s[max(0, i0 - 5):i0 + 6]
+    near = near[np.isfinite(near)]
+    if not len(near) or float(np.median(near)) <= BEND_LEVEL * peak:
+        return z
+    path = s[limit:i0 + 1][::-1] if direction < 0 else s[i0:limit + 1]
+    down = np.flatnonzero(~(path > BEND_ZERO_LEVEL * peak))   # NaN ends it too
+    if not len(down):
+        return z
+    return float(i0 + direction * int(down[0]))
 
 
 def _branch_value(slip: np.ndarray, cof: np.ndarray, target: float, band: float) -> float:
@@ -431,11 +474,12 @@ def fx_zero_drift(run: SyncedRun, pairs, wheel_down: np.ndarray, cfg: Config) ->
     for p, q in pairs:  # one per cycle
         if p is None or q is None or not np.isfinite(p.zero_out):
             continue
-        c = int(round(p.zero_out))
+        mid = middle_zero(p, q)
+        c = int(round(mid))
         a, b = c - w, c + w + 1
         if a < 0 or b > n or not wheel_down[a:b].all() or run.gap[a:b].any():
             continue
-        pts.append(p.zero_out)
+        pts.append(mid)
         vals.append((cs[b] - cs[a]) / (b - a))
     vals = np.asarray(vals)
     if len(vals) >= 3:
@@ -495,6 +539,22 @@ PAIR_GAP_MARGIN_S = 0.1
 #: (the rule before the gap was derived from the data; 2 h step_s / A at A = 2 h,
 #: step_s = 2 s, the longest crossing of the programmes of format part C).
 PAIR_GAP_FALLBACK_S = 2.0
+#: ... and never less than this share of the shorter of the two excursions (their time
+#: above the threshold, ~2 steps): a programme whose ramps are not straight (an S-curve
+#: or exponential ramp, as a jerk-limited drive runs them) lingers near zero, and its
+#: crossing takes ~0.4 step (an S-curve) to ~0.7 step (an exponential ramp e^3x) against
+#: 2 h / r from the rate in the middle of the flank (a recorder written from the
+#: contract alone lost every cycle of such runs, each split into two "incomplete"
+#: halves).  Two excursions of different cycles are >= 4 steps apart
+#: (:func:`_crossing_gap`), over 2.5 times this.
+PAIR_GAP_SHARE = 0.75
+#: The flank zeros of the two excursions of one crossing coincide within this [s], or
+#: within :data:`PAIR_JOIN_SHARE` of the shorter excursion where that is longer; the
+#: zeros of two different cycles are at least two steps (2 s) apart.  (0.5 s before:
+#: the line zeros of an S-curve ramp lie ~0.15 step inside each excursion, 0.6 s apart
+#: at step_s = 2 s; of an exponential ramp ~0.3 step.)
+PAIR_MAX_JOIN_S = 1.0
+PAIR_JOIN_SHARE = 0.6
 
 
 def _crossing_gap(e: _Excursion, nxt: _Excursion, h: float, fs: float) -> float:
@@ -522,28 +582,49 @@ def _crossing_gap(e: _Excursion, nxt: _Excursion, h: float, fs: float) -> float:
         rates = [r for r in (e.slope_in, nxt.slope_out) if np.isfinite(r) and r > 0]
     if not rates:
         return PAIR_GAP_FALLBACK_S * fs
-    return PAIR_GAP_FACTOR * 2 * h / min(rates) + PAIR_GAP_MARGIN_S * fs
+    return max(PAIR_GAP_FACTOR * 2 * h / min(rates) + PAIR_GAP_MARGIN_S * fs,
+               PAIR_GAP_SHARE * min(e.b - e.a, nxt.b - nxt.a))
+
+
+def middle_zero(p, q) -> float:
+    """The zero crossing in the middle of a cycle [fractional sample index]: the mean
+    of the traction excursion's falling-flank zero and the braking excursion's rising
+    one, each from its flank line.
+
+    On a straight flank the two lines are one and their zeros agree (the mean halves
+    their noise).  On a flank that bends towards zero (an S-curve or exponential ramp)
+    each line zero lies inside its own excursion, ~0.15 step away from the crossing on
+    either side, and only their mean is the zero-slip point where the Fx zero is read
+    (:func:`fx_zero_drift`) and the traction half ends.  Either one alone where the
+    other is unknown; NaN without both excursions' zeros.
+    """
+    z = [x for x in ((p.zero_out if p is not None else np.nan),
+                     (q.zero_in if q is not None else np.nan)) if np.isfinite(x)]
+    return float(np.mean(z)) if z else np.nan
 
 
 def _pairs(exc, fs, h=1.0):
     """Pair excursions into cycles: (positive, negative), either may be None.
 
     A traction excursion pairs with the braking excursion right after it when the gap
-    between them is one straight zero crossing (:func:`_crossing_gap`, from the flank
-    rates) and, where both flank zeros are known, the two zeros coincide within
-    0.5 s (they lie on one flank; the zeros of two different cycles are at least two
-    steps, 2 s, apart).
+    between them is one zero crossing (:func:`_crossing_gap`, from the flank rates and
+    the excursions' lengths) and, where both flank zeros are known, the two zeros
+    coincide within :data:`PAIR_MAX_JOIN_S` (or :data:`PAIR_JOIN_SHARE` of the shorter
+    excursion): they lie on one flank; the zeros of two different cycles are at least
+    two steps, 2 s, apart.
     """
     pairs = []
     i = 0
-    max_join = 0.5 * fs
+    max_join = PAIR_MAX_JOIN_S * fs
     while i < len(exc):  # loop over excursions (two per cycle), not samples
         e = exc[i]
         nxt = exc[i + 1] if i + 1 < len(exc) else None
         if e.sign > 0:
+            join = (max(max_join, PAIR_JOIN_SHARE * min(e.b - e.a, nxt.b - nxt.a))
+                    if nxt is not None else max_join)
             if (nxt is not None and nxt.sign < 0 and nxt.a - e.b < _crossing_gap(e, nxt, h, fs)
                     and (not np.isfinite(e.zero_out) or not np.isfinite(nxt.zero_in)
-                         or abs(nxt.zero_in - e.zero_out) < max_join)):
+                         or abs(nxt.zero_in - e.zero_out) < join)):
                 pairs.append((e, nxt))
                 i += 2
                 continue
@@ -605,7 +686,7 @@ def cut_cycles(run: SyncedRun, cfg: Config) -> CycleCut:
     seq = 0
     for p, q in pairs:  # loop over cycles
         start = p.zero_in if p else np.nan
-        middle = p.zero_out if p else (q.zero_in if q else np.nan)
+        middle = middle_zero(p, q) if p else (q.zero_in if q else np.nan)
         stop = q.zero_out if q else np.nan
         lo = int(np.floor(start)) if np.isfinite(start) else (p.a if p else q.a)
         hi = int(np.ceil(stop)) if np.isfinite(stop) else (q.b if q else p.b)
@@ -773,7 +854,7 @@ def _row(run: SyncedRun, cfg, seq, lo, hi, start, stop, slip_max, cof_half, reas
         "lon": float(lon[0]),
         "rd_x_m": float(x[0]),
         "rd_y_m": float(y[0]),
-        "position_source": {0: "none", 1: "gps", 2: "dgps", 3: "odometer"}[int(src[0])],
+        "position_source": POSITION_SOURCES[int(src[0])],
         "distance_m": float(d1 - d0),
         "odometer_m": float(d0),
         "train_speed_kmh": float(run.v_train_ms[i0] * 3.6),

@@ -64,7 +64,8 @@ Then a Savitzky-Golay filter (``force_window_s``, ``force_polyorder``).
 Position
 --------
 RD coordinates (EPSG:28992) of the samples with a fix are smoothed and expressed as a
-function of the odometer distance; GPS gaps are bridged along the odometer by a cubic
+function of the distance travelled (train pulses, :func:`_train_from_tacho`); GPS gaps
+are bridged along that distance by a cubic
 Hermite curve through the positions and headings on both sides (it follows a track
 curve of constant radius closely, unlike a chord); before the first and after the
 last fix positions are extrapolated along the heading for at most
@@ -93,7 +94,7 @@ _WRAP = 1 << 32
 _AUTO_WINDOW_S = 5.0
 
 #: Position source codes of ``SyncedRun.position_source``.
-POSITION_SOURCES = {0: "none", 1: "gps", 2: "dgps", 3: "odometer"}
+POSITION_SOURCES = {0: "none", 1: "gps", 2: "dgps", 3: "odometer", 4: "extrapolated"}
 
 
 @dataclasses.dataclass
@@ -1481,15 +1482,36 @@ def _interp_on_grid(n: int, fs: float, xp: np.ndarray, fp: np.ndarray, dtype=np.
     return out
 
 
+#: Relative disagreement over a run between the tacho unit's odometer and the train
+#: pulses times the calibrated wheel circumference beyond which the run is warned about
+#: (format A.5: the odometer is an independent check of the train speed) ...
+ODOMETER_TOLERANCE = 0.01
+#: ... over at least this distance [m] (the odometer may count whole metres).
+ODOMETER_CHECK_M = 200.0
+
+
 def _train_from_tacho(tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base, calib,
-                      cfg, notes):
-    """Train speed [m/s] and odometer distance [m] on the grid from ``tacho.log``.
+                      cfg, notes, warnings_out=None):
+    """Train speed [m/s] and distance travelled [m] on the grid from ``tacho.log``.
 
     The train wheel's pulse count differentiated (time base decided from the data,
-    :func:`decide_time_base`; window :func:`train_speed_window`), the odometer column
-    made monotonic; ``gap`` (the grid's gap mask) and ``time_base`` are updated.
-    Returns ``(v_train, distance, odo_t, odo)``: the last two the odometer's own samples
-    (stamps [ns], metres), along which the GPS positions are placed.
+    :func:`decide_time_base`; window :func:`train_speed_window`); ``gap`` (the grid's
+    gap mask) and ``time_base`` are updated.
+
+    The distance is the train pulses times the calibrated wheel circumference
+    (``train_wheel`` of ``calibration.toml``), as the train speed is (format A.5:
+    "train speed from train_pulses and the train wheel diameter; the cor sensor and the
+    odometer are independent checks of it"), offset to the odometer's reading at the
+    first sample so that ``odometer_m`` still reads as the tacho unit's.  The odometer
+    column (made monotonic) is the check: where it disagrees with the pulses by more
+    than :data:`ODOMETER_TOLERANCE` over a run of :data:`ODOMETER_CHECK_M` or more, a
+    warning names both (a wrong wheel diameter in the calibration or in the tacho
+    unit).  Before, the distance was the odometer's: a 1.5 % odometer scale error went
+    into every ``distance_m`` and position (a recorder written from the contract
+    alone).  Without usable pulses the odometer is the distance.
+
+    Returns ``(v_train, distance, odo_t, odo)``: the last two the distance at the
+    tacho samples (stamps [ns], metres), along which the GPS positions are placed.
     """
     it, tt = clean_stamps(tacho, notes)
     tt, keep, time_base["tacho.log"] = decide_time_base(
@@ -1517,11 +1539,41 @@ def _train_from_tacho(tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base,
         if badp.any():
             notes.append(f"tacho.log distance_m: {int(badp.sum())} glitch samples dropped")
         odo, odo_t = odo[~badp], odo_t[~badp]
+    ok = np.isfinite(ctr)
+    if np.count_nonzero(ok) >= 2:
+        p_t = ttr[ok]
+        p_d = (ctr[ok] - ctr[ok][0]) * calib.train_m_per_pulse
+        if len(odo) >= 2:
+            mono = np.maximum.accumulate(odo)
+            p_d = p_d + float(np.interp(p_t[0], odo_t, mono))
+            _check_odometer(odo_t, mono, p_t, p_d, warnings_out, notes)
+        distance = _interp_on_grid(n, fs, (p_t - t0) * 1e-9, p_d)
+        return v_train, distance, p_t, p_d
     if len(odo) >= 2:
         distance = _interp_on_grid(n, fs, (odo_t - t0) * 1e-9, np.maximum.accumulate(odo))
     else:
         distance = np.cumsum(np.nan_to_num(v_train)) / fs
     return v_train, distance, odo_t, odo
+
+
+def _check_odometer(odo_t, odo, p_t, p_d, warnings_out, notes) -> None:
+    """Warn where the odometer and the train pulses disagree over the run
+    (:data:`ODOMETER_TOLERANCE`); ``odo`` monotonic, ``p_d`` the pulse distance [m]."""
+    a, b = max(odo_t[0], p_t[0]), min(odo_t[-1], p_t[-1])
+    if b <= a:
+        return
+    d_odo = float(np.diff(np.interp([a, b], odo_t, odo))[0])
+    d_pulse = float(np.diff(np.interp([a, b], p_t, p_d))[0])
+    if d_pulse < ODOMETER_CHECK_M:
+        return
+    rel = d_odo / d_pulse - 1.0
+    if abs(rel) > ODOMETER_TOLERANCE:
+        msg = (f"tacho.log: the odometer (distance_m) reads {rel * 100:+.1f} % against the "
+               f"train pulses times the calibrated wheel circumference ({d_odo:.0f} m "
+               f"against {d_pulse:.0f} m); distances and positions follow the pulses: check "
+               "train_wheel diameter_m and encoder_pulses_per_rev in calibration.toml, "
+               "or the tacho unit's wheel setting")
+        (warnings_out if warnings_out is not None else notes).append(msg)
 
 
 def _train_from_cor(v_cor, v_wheel, grid, spec, fs, notes, warnings_out):
@@ -1742,7 +1794,8 @@ def synchronise(spec: RunSpec, logs: dict, calib: Calibration, cfg: Config, *,
                                                         notes, sync_warnings)
     else:
         v_train, distance, odo_t, odo = _train_from_tacho(
-            tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base, calib, cfg, notes)
+            tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base, calib, cfg, notes,
+            sync_warnings)
         del tacho
     del grid
     if release:
@@ -1870,7 +1923,7 @@ def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Posit
         h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
         h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
         chord = np.hypot(xs[j + 1] - xs[j], ys[j + 1] - ys[j])
-        scale = max(chord, 1e-3)
+        scale = max(chord, 1e-3) * _hermite_arc_factor(h0, h1)
         bx = h00 * xs[j] + h10 * scale * h0[0] + h01 * xs[j + 1] + h11 * scale * h1[0]
         by = h00 * ys[j] + h10 * scale * h0[1] + h01 * ys[j + 1] + h11 * scale * h1[1]
         knots_d.append(d0 + u * length)
@@ -1892,7 +1945,9 @@ def _position(gps: LogTable | None, odo_t, odo, t0, cfg: Config, notes) -> Posit
             knots_d.append(d[end] + sign * step)
             knots_x.append(ex)
             knots_y.append(ey)
-            knots_s.append(np.full(len(step), 3, np.int8))
+            # "extrapolated", not "odometer": no fix on the far side, the track's shape
+            # beyond the last fix is a guess (a bridged gap is held at both ends)
+            knots_s.append(np.full(len(step), 4, np.int8))
     if n_bridged:
         notes.append(f"wissel.gpslog: {n_bridged} GPS outage(s) bridged with the odometer")
     kd = np.concatenate(knots_d)
@@ -1987,21 +2042,29 @@ _CURVE_SIGMAS = 5.0
 _CURVE_MAX_BULGE_M = 400.0
 
 
+#: Curvature change over the span, as a share of the arc's curvature, from which the
+#: end curvature is that of a clothoid fit (:func:`_end_curvature`).
+_CLOTHOID_CHANGE = 0.5
+
+
 def _end_curvature(d, x, y, end: int, sign: int, reach: float = 0.0) -> float:
     """Track curvature [1/m] at an end of the fixes, towards increasing distance.
 
     Least squares over the fixes within :data:`_CURVE_SPAN_M` inwards of the end: in
     the frame of the end heading (:func:`_heading`), the sideways offset ``q`` of each
     fix against its distance ``u`` along the track, ``q = a + b u + kappa u^2 / 2``.
-    ``kappa`` is kept only where it is significant (:data:`_CURVE_SIGMAS` standard
+    The cubic term (a clothoid, curvature changing along the span) is fitted too, and
+    ``kappa`` is the curvature at the end fix.  ``kappa`` is kept only where it is
+    significant (:data:`_CURVE_SIGMAS` standard
     errors from the fit's own residuals), else 0: on straight track the GPS noise
     made a curvature out of two chord headings and an extrapolation worse than the
     straight line (a review: 88 m median at 1450 m reach for DGPS noise).  It is
     clipped to 1/:data:`_CURVE_MIN_RADIUS_M` and to a bulge ``kappa reach^2 / 2`` of
     :data:`_CURVE_MAX_BULGE_M` over ``reach``.  0 where the fixes reach less than
     :data:`_CURVE_MIN_FIXES_M` inwards.  An outage that lasts to the end (or from the
-    start) of a run is extrapolated along this arc: a straight line left a 1500 m arc
-    by 120 m after 600 m (an independently written recorder).
+    start) of a run is extrapolated along this arc (position source ``extrapolated``):
+    a straight line left a 1500 m arc by 120 m after 600 m (an independently written
+    recorder).
     """
     if sign > 0:
         lo = int(np.searchsorted(d, d[end] - _CURVE_SPAN_M))
@@ -2015,14 +2078,36 @@ def _end_curvature(d, x, y, end: int, sign: int, reach: float = 0.0) -> float:
     h = _heading(d, x, y, end, -sign)
     u = (xx - x[end]) * h[0] + (yy - y[end]) * h[1]          # along the end heading
     q = -(xx - x[end]) * h[1] + (yy - y[end]) * h[0]         # to its left
-    A = np.column_stack([np.ones_like(u), u, 0.5 * u * u])
-    coef, _, rank, _ = np.linalg.lstsq(A, q, rcond=None)
-    if rank < 3:
+    def fit(cols):
+        A = np.column_stack(cols)
+        coef, _, rank, _ = np.linalg.lstsq(A, q, rcond=None)
+        if rank < A.shape[1]:
+            return None
+        res = q - A @ coef
+        s2 = float(res @ res) / max(len(q) - A.shape[1], 1)
+        return coef, np.linalg.pinv(A.T @ A) * s2
+
+    base = [np.ones_like(u), u, 0.5 * u * u]
+    # a clothoid (curvature linear in distance, the transition curves of railway
+    # track) where its term is significant: kappa is then the curvature AT the end,
+    # not the mean over the span; a track curve that ends just before the last fix had
+    # its mean curvature extrapolated beyond it (126-184 m off after 600 m on the
+    # straight that followed: a recorder written from the contract alone).  On a
+    # steady arc the cubic term is noise and only widens the curvature's spread (1 Hz
+    # GPS: 10 m instead of 3 m after 600 m), so the plain arc is kept there.
+    chosen = fit(base)
+    if chosen is None:
         return 0.0
-    res = q - A @ coef
-    dof = max(len(q) - 3, 1)
-    s2 = float(res @ res) / dof
-    cov = np.linalg.pinv(A.T @ A) * s2
+    cubic = fit(base + [u ** 3 / 6.0])
+    # ... and where the curvature it finds changes by more than half the plain arc's
+    # over the span: on a steady arc the end heading (a chord's) and the circle's
+    # non-polynomial terms give it a change of 5-40 % (noise-free arcs of R = 1500 to
+    # 600 m), a curve ending inside the span 160 %
+    if (cubic is not None
+            and abs(cubic[0][3]) > _CURVE_SIGMAS * np.sqrt(max(cubic[1][3, 3], 0))
+            and abs(cubic[0][3]) * float(np.ptp(u)) > _CLOTHOID_CHANGE * abs(chosen[0][2])):
+        chosen = cubic
+    coef, cov = chosen
     kappa, se = float(coef[2]), float(np.sqrt(max(cov[2, 2], 0.0)))
     if not np.isfinite(kappa) or abs(kappa) <= _CURVE_SIGMAS * se:
         return 0.0
@@ -2030,6 +2115,24 @@ def _end_curvature(d, x, y, end: int, sign: int, reach: float = 0.0) -> float:
     if reach > 0:
         lim = min(lim, 2.0 * _CURVE_MAX_BULGE_M / reach ** 2)
     return float(np.clip(kappa, -lim, lim))
+
+
+def _hermite_arc_factor(h0, h1) -> float:
+    """Tangent length of a cubic Hermite bridge over its chord, so that it follows a
+    circular arc between two headings (unit vectors ``h0``, ``h1``).
+
+    The cubic closest to an arc of turn angle ``phi`` has end tangents of length
+    ``4 R tan(phi / 4)`` (the Bezier handles ``4/3 R tan(phi / 4)``), that is
+    ``2 tan(phi / 4) / sin(phi / 2)`` times the chord: 1 for a straight or gently
+    curved gap (as the chord-long tangents before), 1.19 for a 95 degree turn, where
+    the chord-long tangents cut the curve by 19 m on R = 400 m (a recorder written from
+    the contract alone).  ``phi`` is clipped to 150 degrees.
+    """
+    phi = float(np.arccos(np.clip(h0[0] * h1[0] + h0[1] * h1[1], -1.0, 1.0)))
+    phi = min(phi, np.radians(150.0))
+    if phi < 1e-6:
+        return 1.0
+    return float(2.0 * np.tan(phi / 4.0) / np.sin(phi / 2.0))
 
 
 def _arc(x0: float, y0: float, theta: float, kappa: float, s: np.ndarray):

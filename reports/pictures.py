@@ -110,8 +110,9 @@ def curve_legend_lines(row: dict) -> list[str]:
         lines += textwrap.wrap(f"         {row.get('direction')}", 44,
                                subsequent_indent=" " * 9)
     lines.append(f"position {row.get('position_source') or '-'}"
-                 + (" (bridged by the odometer)" if row.get("position_source") == "odometer"
-                    else ""))
+                 + {"odometer": " (bridged by the odometer)",
+                    "extrapolated": " (beyond the last fix)"}.get(
+                        row.get("position_source"), ""))
     if _is_valid(row):
         lines.append("valid")
     else:

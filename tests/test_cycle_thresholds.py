@@ -169,8 +169,9 @@ def test_pauses_between_cycles_never_pair_two_cycles(tmp_path, monkeypatch, step
 
 def test_crossing_gap_follows_the_flank_rate():
     """The pairing gap is 1.5 x 2 h / rate + 0.1 s, from the flank next to the gap, else
-    from the other flanks, else the old fixed 2 s; a pause between two cycles (four
-    steps or more) is always longer.
+    from the other flanks, else the old fixed 2 s, and at least 0.75 of the shorter
+    excursion (ramps that bend towards zero linger there); a pause between two cycles
+    (four steps or more) is always longer.
     """
     from trispec.pipeline.cycles import _crossing_gap, _Excursion, _pairs
 
@@ -185,7 +186,10 @@ def test_crossing_gap_follows_the_flank_rate():
     assert len(_pairs([e, n], fs, h)) == 1                 # 2 s gap: one cycle
     steep = 20.0 / fs         # 20 %/s: 20 % in 1 s steps
     e2 = exc(1, 0, 1900, np.nan, steep)
-    assert _crossing_gap(e2, exc(-1, 2000, 3900, np.nan, np.nan), h, fs) == pytest.approx(250.0)
+    assert _crossing_gap(exc(1, 0, 200, np.nan, steep), exc(-1, 300, 500, np.nan, np.nan),
+                         h, fs) == pytest.approx(250.0)
+    # the excursions' length bounds it from below: 0.75 x 1900 samples
+    assert _crossing_gap(e2, exc(-1, 2000, 3900, np.nan, np.nan), h, fs) == pytest.approx(1425.0)
     assert _crossing_gap(exc(1, 0, 1, np.nan, np.nan), exc(-1, 5, 6, steep, np.nan), h,
                          fs) == pytest.approx(250.0)
     assert _crossing_gap(exc(1, 0, 1, slow, np.nan), exc(-1, 5, 6, np.nan, np.nan), h,

@@ -471,8 +471,77 @@ def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
     pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
     px, py, src = pos.at(s[lost])
     err = np.hypot(px - x[lost], py - y[lost])
-    assert (src == 3).all()                            # said: from the odometer
+    assert (src == 4).all()                            # said: extrapolated
     assert err.max() < 10.0, err.max()
+
+
+@pytest.mark.parametrize("radius_m", [600.0, -1200.0])
+def test_an_outage_after_a_curve_ends_is_not_extrapolated_along_the_curve(radius_m):
+    """The track curve ends 100 m before the GPS is lost for the last 600 m of the run:
+    the curvature taken is the one at the last fix (a clothoid fit), not the mean over
+    the last 300 m, which carried the ended curve on into the straight (126-184 m off in
+    a recorder written from the contract alone)."""
+    from pathlib import Path
+
+    from trispec.ingest.readers import BadLines, LogTable
+    from trispec.pipeline.sync import _position
+
+    v = 25.0
+    t = np.arange(0, 80.0, 0.1)                       # 10 Hz GPS, 2 km of track
+    s = v * t
+    s_end = s[-1] - 700.0                             # the curve ends here ...
+    th = np.minimum(s, s_end) / radius_m
+    x = 150_000 + radius_m * np.sin(th) + np.maximum(s - s_end, 0) * np.cos(th)
+    y = 460_000 + radius_m * (1 - np.cos(th)) + np.maximum(s - s_end, 0) * np.sin(th)
+    lost = s > s[-1] - 600.0                          # ... 100 m before the outage
+    fix = np.where(lost, 0, 2)
+    xs, ys = np.where(lost, np.nan, x), np.where(lost, np.nan, y)
+    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
+    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
+                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
+                   np.arange(1, len(t) + 1), len(t), False, BadLines())
+    odo_t = T0_NS + np.rint(np.arange(0, 80.0, 0.01) * 1e9).astype(np.int64)
+    odo = v * np.arange(0, 80.0, 0.01)
+    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    px, py, src = pos.at(s[lost])
+    err = np.hypot(px - x[lost], py - y[lost])
+    assert (src == 4).all()
+    # the mean curvature of the last 300 m (the fit before) gave 160-300 m here
+    assert err.max() < 40.0, err.max()
+
+
+def test_a_bridge_round_a_sharp_curve_follows_the_arc():
+    """A GPS outage of 660 m across a 95 degree turn on R = 400 m: the Hermite bridge
+    with arc-length tangents (not chord-long ones, 19 m inside the curve in a recorder
+    written from the contract alone) stays within a few metres."""
+    from pathlib import Path
+
+    from trispec.ingest.readers import BadLines, LogTable
+    from trispec.pipeline.sync import _position
+
+    v, r = 25.0, 400.0
+    t = np.arange(0, 120.0, 0.1)
+    s = v * t
+    a, b = 700.0, 700.0 + r * np.radians(95.0)        # the curve
+    th = np.clip(s - a, 0, b - a) / r
+    x = np.where(s < a, s, a + r * np.sin(th) + np.maximum(s - b, 0) * np.cos(th))
+    y = np.where(s < a, 0.0, r * (1 - np.cos(th)) + np.maximum(s - b, 0) * np.sin(th))
+    x, y = 150_000 + x, 460_000 + y
+    lost = (s > a - 0.5) & (s < b + 0.5)
+    inside = (s > a + 5.0) & (s < b - 5.0)
+    fix = np.where(lost, 0, 2)
+    xs, ys = np.where(lost, np.nan, x), np.where(lost, np.nan, y)
+    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
+    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
+                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
+                   np.arange(1, len(t) + 1), len(t), False, BadLines())
+    odo_t = T0_NS + np.rint(np.arange(0, 120.0, 0.01) * 1e9).astype(np.int64)
+    odo = v * np.arange(0, 120.0, 0.01)
+    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    px, py, src = pos.at(s[inside])
+    err = np.hypot(px - x[inside], py - y[inside])
+    assert (src == 3).all()                            # bridged
+    assert err.max() < 8.0, err.max()
 
 
 def test_despike_scale_is_local_not_of_the_whole_log():
