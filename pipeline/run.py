@@ -18,7 +18,7 @@ import numpy as np
 from ..ingest.calibration import CalibrationError, load_calibration
 from ..ingest.campaign import RunSpec
 from ..ingest.readers import LOG_FILES, LogError, MissingLogError, read_log
-from ..ingest.video import segment_listing
+from ..ingest.video import index_camera, segment_listing
 from .config import Config
 from .cycles import cut_cycles
 from .diagnose import overlap_warnings, run_warnings
@@ -161,7 +161,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         logs, issues = read_run_logs(spec, cfg)
         res.log_issues = issues
         spans = {spec.log_path(k).name: _span(t) for k, t in logs.items()}
-        logs_present = {k: t is not None and len(t) > 0 for k, t in logs.items()}
+        logs_present = {k: (len(t) if t is not None else 0) for k, t in logs.items()}
         release_free_memory()
         # the force, counter and tacho logs are given up to synchronise (memory: it frees
         # each one as soon as it is on the grid)
@@ -222,9 +222,13 @@ def video_notes(spec: RunSpec, logs_present: dict) -> list[str]:
     """
     out, without = [], []
     for camera in (1, 2, 3):
-        if not logs_present.get(f"frames{camera}"):
-            continue
         listing = segment_listing(spec.path, camera)
+        if not logs_present.get(f"frames{camera}"):
+            if listing is not None and listing[0]:
+                out.append(f"camera {camera}: {camera}/ holds AVI files but "
+                           f"{LOG_FILES[f'frames{camera}']} is absent or empty: its frames "
+                           "cannot be timed, no clips or frame numbers from this camera")
+            continue
         if listing is None or not listing[0]:
             without.append(camera)
         elif listing[1]:
@@ -232,6 +236,8 @@ def video_notes(spec: RunSpec, logs_present: dict) -> list[str]:
             more = f" and {len(listing[1]) - 5} more" if len(listing[1]) > 5 else ""
             out.append(f"camera {camera}: segment(s) {names}{more} missing from "
                        f"{camera}/; their frames are placeholders in the clips")
+        else:
+            out += _frame_count_note(spec, camera, int(logs_present[f"frames{camera}"]))
     if without:
         logs = ", ".join(LOG_FILES[f"frames{c}"] for c in without)
         folders = ", ".join(f"{c}/" for c in without)
@@ -240,6 +246,31 @@ def video_notes(spec: RunSpec, logs_present: dict) -> list[str]:
                       f"present, no NNN.avi in {folders}{what}; frame numbers are kept "
                       "in classifier.csv")
     return out
+
+
+def _frame_count_note(spec: RunSpec, camera: int, n_logged: int) -> list[str]:
+    """A note where the AVI segments of a camera hold fewer (or more) frames than its
+    frame log lists, all segments present: frames lost from a segment (a truncated file,
+    frames the recorder logged but did not write).  The clips show placeholders for
+    frames beyond a segment's end; where frames are missing inside a segment the
+    pictures after them cannot be placed and may be shifted (a recorder written from
+    the contract alone: 60 frames, 2.4 s).  Only the container headers are read."""
+    video = index_camera(spec.path, camera)
+    if video is None or not video.segments:
+        return []
+    bad = [s for s in video.segments if s.status != "ok"]
+    held = sum(s.n_frames or 0 for s in video.segments if s.status == "ok")
+    log = LOG_FILES[f"frames{camera}"]
+    if bad:
+        names = ", ".join(f"{s.path.name} ({s.status})" for s in bad[:5])
+        return [f"camera {camera}: {names} not read; their frames are placeholders "
+                "in the clips"]
+    if held == n_logged:
+        return []
+    return [f"camera {camera}: {log} lists {n_logged} frames, the AVI segments in "
+            f"{camera}/ hold {held} ({held - n_logged:+d}); clips show placeholders "
+            "beyond a segment's end, and where frames are missing inside a segment the "
+            "pictures after them may be shifted"]
 
 
 def export_signals(synced, cut, gps, cfg: Config) -> dict:

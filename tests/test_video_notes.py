@@ -37,8 +37,11 @@ def test_camera_without_video_is_named_once(tmp_path):
 def test_spectral_cameras_only_do_not_mention_clips(tmp_path):
     spec = _run(tmp_path, {1: ["000.avi"]})
     notes = video_notes(spec, {"frames1": True, "frames2": True, "frames3": True})
-    assert notes == ["camera(s) 2, 3: frame log(s) 2.log, 3.log present, no NNN.avi in "
-                     "2/, 3/; frame numbers are kept in classifier.csv"]
+    assert notes[0] == ("camera(s) 2, 3: frame log(s) 2.log, 3.log present, no NNN.avi in "
+                        "2/, 3/; frame numbers are kept in classifier.csv")
+    # the 4-byte stand-in for camera 1's AVI is no video OpenCV opens
+    assert notes[1:] == ["camera 1: 000.avi (unreadable) not read; their frames are "
+                         "placeholders in the clips"]
 
 
 def test_missing_segment_in_the_sequence(tmp_path):
@@ -51,3 +54,27 @@ def test_missing_segment_in_the_sequence(tmp_path):
 def test_no_frame_logs_no_notes(tmp_path):
     spec = _run(tmp_path, {})
     assert video_notes(spec, {"frames1": False, "frames2": False, "frames3": False}) == []
+
+
+def test_video_without_frame_log(tmp_path):
+    spec = _run(tmp_path, {1: ["000.avi"]})
+    notes = video_notes(spec, {"frames1": 0})
+    assert notes == ["camera 1: 1/ holds AVI files but 1.log is absent or empty: its "
+                     "frames cannot be timed, no clips or frame numbers from this camera"]
+
+
+def test_frame_count_against_the_log(tmp_path):
+    """The AVI holds fewer frames than the log lists (frames lost from a segment)."""
+    import cv2
+    import numpy as np
+
+    spec = _run(tmp_path, {})
+    (spec.path / "1").mkdir()
+    w = cv2.VideoWriter(str(spec.path / "1" / "000.avi"), cv2.VideoWriter_fourcc(*"MJPG"),
+                        25.0, (64, 48))
+    for k in range(20):
+        w.write(np.full((48, 64, 3), k * 10, np.uint8))
+    w.release()
+    assert video_notes(spec, {"frames1": 20}) == []
+    notes = video_notes(spec, {"frames1": 26})
+    assert len(notes) == 1 and "1.log lists 26 frames" in notes[0] and "hold 20 (-6)" in notes[0]
