@@ -230,7 +230,8 @@ def clean_stamps(table: LogTable, notes: list) -> tuple[np.ndarray, np.ndarray]:
 
 
 def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = None,
-                      name: str = "", stretches: tuple | None = None) -> np.ndarray:
+                      name: str = "", stretches: tuple | None = None,
+                      edge: str = "both") -> np.ndarray:
     """Sample times of a log sampled at a steady rate, from jittery or coarse stamps.
 
     The loggers sample on a steady clock but the stamps carry jitter and may be
@@ -256,6 +257,10 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
         Length of the moving mean [s]; 0 returns the stamps unchanged.
     stretches : tuple of ndarray, optional
         ``(starts, ends)`` of :func:`_steady_stretches` when the caller has them.
+    edge : {'both', 'skew'}
+        Which late-read rules of :func:`_late_read_offset` apply (``skew``: only the
+        skewed one; :func:`decide_time_base` applies the spread rule after its
+        decision, which compares the stamps as written with these).
 
     Returns
     -------
@@ -303,7 +308,7 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     out = ideal + np.rint(mean_r).astype(np.int64)
     short = (n < 8)
     out[short] = t[short]
-    out[~short] += _late_read_offset(t, out, ~short)
+    out[~short] += _late_read_offset(t, out, ~short, period, edge)
     # never reorder: where a regularised stamp meets or passes its neighbour (at a
     # stretch boundary, next to a raw stamp), both keep their stamps as written
     out = _keep_order(out, t)
@@ -320,7 +325,13 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
 _LATE_SKEW = 1.0
 
 
-def _late_read_offset(t: np.ndarray, steady: np.ndarray, use: np.ndarray) -> int:
+#: Spread of the stamp deviations, in stamp resolutions, beyond which they are not the
+#: printing's rounding but delays (:func:`_late_read_offset`).
+_LATE_SPREAD = 3.0
+
+
+def _late_read_offset(t: np.ndarray, steady: np.ndarray, use: np.ndarray,
+                      period_ns: float = 0.0, rules: str = "both") -> int:
     """Shift [ns] that puts a steady clock fitted to late-read stamps at the true times.
 
     The moving mean of :func:`regularise_stamps` places the samples at their stamps'
@@ -330,23 +341,41 @@ def _late_read_offset(t: np.ndarray, steady: np.ndarray, use: np.ndarray) -> int
     independently written recorder: 0.8 ms on the wheel counter, which moved each
     zero-slip point and so the Fx zero by up to 10 N, +0.01 in COF on steep curves).
     Where the stamps about the steady clock are clearly skewed to late (moment
-    skewness above :data:`_LATE_SKEW`, of the deviations clipped to +-5 ms so that a
+    skewness above :data:`_LATE_SKEW`, of the deviations clipped to +-5 ms (or one period) so that a
     stamp glitch does not decide; a quantile skewness is no good here, since the two
     values of millisecond stamps make it +-1), the clock is moved to their lower edge,
     the 2nd percentile (the reads that came on time; biased by 2 % of the mean delay
-    for exponential delays); otherwise 0.
+    for exponential delays).
+
+    Uniform delays are not skewed: reads up to 60 % of a period late (a slow counter
+    log, 40-100 Hz) left the log late by their mean, 3-8 ms, +0.004 to +0.011 in COF
+    (a third recorder written from the contract alone).  A stamp cannot come before the
+    sample it stamps, so apart from its printing (1 to 6 fraction digits: rounding or
+    truncation) its error is one-sided: where the spread of the deviations (2nd to 98th
+    percentile) exceeds :data:`_LATE_SPREAD` stamp resolutions, it is not the printing,
+    and the lower edge is taken too.  For symmetric jitter of standard deviation
+    ``sigma`` that costs ``2 sigma`` (0.2 ms for the simulator's 92 us); millisecond
+    stamps, whose deviations span one resolution, keep their mean (the rounding's
+    centre).  Otherwise 0.  ``rules``: ``both``, ``skew`` or ``spread`` (which of the
+    two rules may move the clock).
     """
     u = (t[use] - steady[use]).astype(np.float64)
     if u.size < 200:
         return 0
-    u = np.clip(u, -5e6, 5e6)
+    # clipped to +-5 ms or one period, if longer (reads up to 60 % of a 25 ms period
+    # late span 15 ms)
+    clip = max(5e6, float(period_ns)) if np.isfinite(period_ns) else 5e6
+    u = np.clip(u, -clip, clip)
     c = u - u.mean()
     m2 = float(np.mean(c * c))
     if not m2 > 0:
         return 0
-    if float(np.mean(c * c * c)) / m2 ** 1.5 <= _LATE_SKEW:
+    lo, hi = np.percentile(u, [2, 98])
+    skewed = rules != "spread" and float(np.mean(c * c * c)) / m2 ** 1.5 > _LATE_SKEW
+    wide = rules != "skew" and (hi - lo) > _LATE_SPREAD * stamp_resolution_ns(t[use])
+    if not (skewed or wide):
         return 0
-    return int(np.rint(np.percentile(u, 2)))
+    return int(np.rint(lo))
 
 
 #: Stamp resolutions recognised, coarse to fine [ns] (the format: 1 to 6 fraction digits).
@@ -857,7 +886,7 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
         # the data contradict it
         starts, ends = _steady_stretches(t, steady_period_ns(t))
         t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S,
-                                  stretches=(starts, ends))
+                                  stretches=(starts, ends), edge="skew")
         # decision units: the steady stretches cut into blocks of _DECISION_BLOCK_S
         k = np.arange(len(t)) - np.repeat(starts, ends - starts)
         block = max(4 * _MIN_EVIDENCE, int(round(_DECISION_BLOCK_S * 1e9 / period)))
@@ -938,6 +967,12 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
             tail = (far_raw >= 0.01 * n_res) & (3 * far_reg < far_raw)
             sel = np.where(reg, True, np.where(
                 raw, False, log_reg | tail | (~fine & steps_vary & coarse_read)))
+            if sel.any():
+                # the spread rule of the late reads, once the units are decided (it
+                # moves every stamp of a widely spread log by the same amount, which
+                # the decision's own tests of how far stamps moved must not see);
+                # a constant shift: the count residuals are unchanged
+                t_reg = t_reg + _late_read_offset(t, t_reg, sel[seg], period, "spread")
             out = _keep_order(np.where(sel[seg], t_reg, t), t)
             tb.units_regularised = int(sel.sum())
             tb.method = ("regularised" if sel.all() else

@@ -81,15 +81,33 @@ def test_a_clock_read_late_is_regularised_to_the_true_times(mean, cap):
     assert v_err < 0.01, v_err
 
 
-def test_symmetric_stamp_error_keeps_the_mean():
-    """Rounding and symmetric jitter are not shifted (no late-read offset)."""
+def test_rounding_keeps_the_mean_and_wide_jitter_moves_at_most_its_half_width():
+    """Millisecond rounding is not shifted (its centre is the truth).  Deviations wider
+    than three stamp resolutions are taken as delays (a stamp cannot come before its
+    sample) and the clock goes to their lower edge: for symmetric jitter of +-400 us
+    that costs at most its half-width, for uniform late reads it removes their mean."""
     rng = np.random.default_rng(3)
     n = 8000
     t_true = np.arange(n) * PERIOD
+    ms = np.rint(t_true * 1e3).astype(np.int64)               # rounded to 1 ms
+    reg = regularise_stamps(T0_NS + ms * 1_000_000, 5.0)
+    assert abs(np.mean((reg - T0_NS) * 1e-9 - t_true)) < 20e-6
     us = np.rint(t_true * 1e6).astype(np.int64) + rng.integers(-400, 401, n)
-    t_ns = T0_NS + us * 1000
-    reg = regularise_stamps(t_ns, 5.0)
-    assert abs(np.mean((reg - T0_NS) * 1e-9 - t_true)) < 10e-6
+    reg = regularise_stamps(T0_NS + us * 1000, 5.0)
+    assert -420e-6 < np.mean((reg - T0_NS) * 1e-9 - t_true) < 10e-6
+
+
+@pytest.mark.parametrize("rate_hz", [40.0, 100.0])
+def test_uniform_late_reads_of_a_slow_counter_log_are_moved_to_their_edge(rate_hz):
+    """Reads late by U(0, 0.6) of a period (no skew) left the log late by their mean,
+    7.5 ms at 40 Hz (a third recorder written from the contract alone: COF +0.011)."""
+    rng = np.random.default_rng(7)
+    period = 1.0 / rate_hz
+    t_true = np.arange(int(600 * rate_hz)) * period
+    us = np.rint((t_true + rng.uniform(0, 0.6 * period, len(t_true))) * 1e6).astype(np.int64)
+    reg = regularise_stamps(T0_NS + us * 1000, 5.0)
+    err = (reg - T0_NS) * 1e-9 - t_true
+    assert abs(np.mean(err)) < 0.05 * period, np.mean(err)   # the mean was 0.3 period
 
 
 def test_one_late_read_in_ten_is_regularised_not_dropped():
