@@ -275,7 +275,9 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
         return t
     starts, ends = _steady_stretches(t, period) if stretches is None else stretches
     seg = np.repeat(np.arange(len(starts)), ends - starts)
-    k = np.arange(len(t)) - starts[seg]                      # index within the stretch
+    kidx = sample_index(t, period)
+    j = np.arange(len(t)) - starts[seg]                      # index within the stretch
+    k = kidx - kidx[starts][seg]                  # its periods (lost lines counted)
     n = (ends - starts)[seg]
     # the stretch's period by least squares over all its stamps: anchored on its two
     # end stamps (as before), a late end stamp tilted the whole stretch
@@ -297,8 +299,8 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     # stamp far off (a late read) enters or leaves it, and the speed differentiates
     # those jumps (0.1 % slip of noise for reads ~1 ms late on average)
     half = max(int(round(window_s * 1e9 / period / 4)), 1)
-    lo = np.maximum(k - half, 0) + starts[seg]
-    hi = np.minimum(k + half, n - 1) + starts[seg]
+    lo = np.maximum(j - half, 0) + starts[seg]
+    hi = np.minimum(j + half, n - 1) + starts[seg]
     span = (hi - lo + 1).astype(np.float64)
     mean_r = r
     for _ in range(2):
@@ -569,8 +571,9 @@ def stamp_resolution_ns(t_ns: np.ndarray) -> int:
 def steady_period_ns(t_ns: np.ndarray) -> float:
     """The sampling period [ns] of a log, robust to coarse stamps, jitter and drops.
 
-    The median over the log of the mean step across 256 samples,
-    ``(t[i + 256] - t[i]) / 256`` (fewer for short logs): the median of single steps is
+    The median over the log of the mean period across 256 samples,
+    ``(t[i + 256] - t[i]) / m`` (fewer for short logs) with ``m`` the span's periods
+    (below): the median of single steps is
     a whole number of stamp ticks (a 240 Hz log stamped to the millisecond gives
     4 ms, 4 % off, and the stretches of :func:`_steady_stretches` then flickered at
     every sample), and a mean over all steps counts gaps.  A span holding a drop or a
@@ -579,13 +582,120 @@ def steady_period_ns(t_ns: np.ndarray) -> float:
     t = np.asarray(t_ns, dtype=np.int64)
     if len(t) < 3:
         return float(np.median(np.diff(t))) if len(t) == 2 else np.nan
-    k = int(min(256, max(1, (len(t) - 1) // 4)))
-    return float(np.median((t[k:] - t[:-k]) / k))
+    k_max = int(min(256, max(1, (len(t) - 1) // 4)))
+    # Each span is counted in periods, not in samples: m = rint(duration / P) by the
+    # estimate of the span before (single steps, then 8, 32, 128, 256 samples; each
+    # estimate good to well under half a period over the next span), so that lost lines
+    # do not stretch the period: with 2 % of the lines dropped every 256-sample span
+    # held some, the median span was 2 % long, and the stretches, the regularised
+    # stamps and the speeds went wrong with it (late reads with 2-30 % dropped lines,
+    # a recorder written from the contract alone).  Without drops m is the span's
+    # sample count and the estimate is the one before.
+    d = np.diff(t).astype(np.float64)
+    period = float(np.median(d))
+    for _ in range(2):      # single steps without the lost lines' longer ones
+        if period > 0 and (d < 1.5 * period).any():
+            period = float(np.median(d[d < 1.5 * period]))
+    for k in (8, 32, 128, 256):
+        k = min(k, k_max)
+        dur = (t[k:] - t[:-k]).astype(np.float64)
+        for _ in range(3):  # again with the period found: spans with many lost lines
+            if not period > 0:
+                break
+            m = np.rint(dur / period)
+            ok = m >= k                   # never fewer periods than steps
+            if not ok.any():
+                break
+            period = float(np.median(dur[ok] / m[ok]))
+        if k == k_max:
+            break
+    return period
 
 
 #: Samples on each side of a possible break of a stretch whose median offsets from a
 #: steady clock are compared (:func:`_steady_stretches`).
 _LEVEL_WINDOW = 15
+#: A pause in a log longer than this [s] always ends a stretch (the logger may have
+#: been restarted); shorter runs of lost lines are counted in periods
+#: (:func:`sample_index`).
+_STRETCH_GAP_S = 1.0
+#: Samples over which the phase of the stamps on the period is averaged
+#: (:func:`sample_index`), and the resultant length below which the phase is taken as
+#: unknown (polling, a rate the period does not fit).
+_PHASE_WINDOW = 257
+_PHASE_COHERENCE = 0.3
+
+
+def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
+    """The index of each stamp on the log's steady sampling clock, lost lines counted.
+
+    A logger that samples on a steady clock and loses lines (format part C: dropped
+    samples) leaves holes in the sample sequence; its stamps, whatever their error,
+    lie near ``t_0 + k P + c`` with ``c`` the log's (slowly varying) mean stamp error.
+    So ``k`` is the stamp's time in periods less the local mean phase ``c``, rounded:
+    ``c`` is the circular mean of the stamps' phases on ``P`` over
+    :data:`_PHASE_WINDOW` samples (reads up to 60 % of a period late spread the phases
+    over 0.6 of the circle, resultant 0.5, and round to the right ``k``; exact stamps
+    give the holes exactly).  Where the phases have no common centre (resultant below
+    :data:`_PHASE_COHERENCE`: polled samples, a rate the period does not fit) each
+    line is the next sample, as before.  Never less than one period apart.
+
+    Before, every lost line ended a steady stretch (:func:`_steady_stretches`), and
+    with late reads and 2 % of the lines lost (bursts of up to 12, or single ones) the
+    stretches were a few dozen samples, breaks closer than the level window merged,
+    and the samples between them were placed a period off: 0-1 valid curves of 22
+    and phantom cycles (a recorder written from the contract alone).
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    n = len(t)
+    if n < 2 or not period > 0:
+        return np.arange(n, dtype=np.int64)
+    x = (t - t[0]).astype(np.float64) / period
+    ph = 2.0 * np.pi * (x - np.floor(x))
+    w = min(_PHASE_WINDOW, n) | 1
+    h = w // 2
+    cz = np.concatenate([[0.0], np.cumsum(np.cos(ph))])
+    sz = np.concatenate([[0.0], np.cumsum(np.sin(ph))])
+    i = np.arange(n)
+    lo, hi = np.clip(i - h, 0, n - w), np.clip(i - h, 0, n - w) + w
+    mc, ms = (cz[hi] - cz[lo]) / w, (sz[hi] - sz[lo]) / w
+    coherent = np.hypot(mc, ms) > _PHASE_COHERENCE
+    centre = np.unwrap(np.arctan2(ms, mc)) / (2.0 * np.pi)
+    rel = x - centre
+    # the rounding cut: the emptiest arc of the phases about their centre (late reads
+    # fill [-0.2, 0.6] of a period about the mean and leave the rest empty; rounding at
+    # the mean + 0.5 put the latest reads a period on); 0.5 for symmetric errors
+    if coherent.any():
+        f = rel[coherent] - np.floor(rel[coherent])
+        hist = np.bincount(np.minimum((f * 32).astype(np.int64), 31), minlength=32)
+        # smoothed over the stamp resolution (a 200 Hz log stamped to the millisecond
+        # occupies only every 6th-7th bin; its empty bins in between are no gap)
+        hw = int(min(8, max(1, np.ceil(16.0 * stamp_resolution_ns(t) / period))))
+        smooth = sum(np.roll(hist, j) for j in range(-hw, hw + 1))
+        # the middle of the widest run of the smallest smoothed counts
+        low = smooth == smooth.min()
+        if low.all():
+            cut = 0.5
+        else:
+            start = int(np.argmin(low))              # a bin that is not low
+            ring = np.roll(low, -start).astype(np.int8)
+            edges = np.diff(np.concatenate([[0], ring, [0]]))
+            rs, re_ = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+            best = int(np.argmax(re_ - rs))
+            cut = (((rs[best] + re_[best] - 1) / 2.0 + start) % 32 + 0.5) / 32.0
+    else:
+        cut = 0.5
+    k_phase = np.floor(rel + 1.0 - cut).astype(np.int64)
+    # a line placed on the slot of the next one: moved back one slot where that is free
+    bad = np.flatnonzero(k_phase[1:] <= k_phase[:-1])
+    if len(bad):
+        prev = np.concatenate([[np.iinfo(np.int64).min], k_phase[:-1]])
+        back = k_phase[bad + 1] - 1
+        ok = back > prev[bad]
+        k_phase[bad[ok]] = back[ok]
+    dk = np.diff(k_phase)
+    step = np.where(coherent[1:] & coherent[:-1], np.maximum(dk, 1), 1)
+    return np.concatenate([[0], np.cumsum(step)]).astype(np.int64)
 
 
 def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
@@ -619,7 +729,8 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     if n < 2 * w + 2:
         brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
         return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
-    r = (t - t[0]).astype(np.float64) - np.arange(n) * period
+    kidx = sample_index(t, period)
+    r = (t - t[0]).astype(np.float64) - kidx * period
     m = median_filter(r, size=w, mode="nearest")     # centred medians
     h = w // 2
     i = np.arange(1, n)
@@ -627,6 +738,7 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     jump = m[np.minimum(i + h, n - 1)] - m[np.maximum(i - 1 - h, 0)]
     cand = np.zeros(n, bool)
     cand[1:] = np.abs(jump) > 0.5 * period
+    cand[1:] |= d > _STRETCH_GAP_S * 1e9
     if not cand.any():
         return np.array([0]), np.array([n])
     edge = np.diff(np.concatenate([[0], cand.view(np.int8), [0]]))
@@ -641,7 +753,9 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     np.add.at(cover, re_[long_run], -1)
     in_long = np.cumsum(cover[:-1]) > 0
     step_brk = np.zeros(n, bool)
-    step_brk[1:] = (d < 0.5 * period) | (d > 1.5 * period)
+    dk = np.diff(kidx)
+    step_brk[1:] = (d < (dk - 0.5) * period) | (d > (dk + 0.5) * period)
+    step_brk[1:] |= d > _STRETCH_GAP_S * 1e9    # a gap: each side is fitted on its own
     # inside a long run the single steps cut; its ends cut too (the steady parts on
     # either side are stretches of their own)
     parts = [np.flatnonzero(step_brk & in_long), rs[long_run], re_[long_run]]

@@ -46,24 +46,52 @@ def late_log(seed=0, n=12_000, mean=0.8e-3, cap=4e-3, frac=1.0, drops=()):
     return T0_NS + us * 1000, counts, t_true
 
 
-def test_late_reads_make_no_false_stretch_breaks_and_real_ones_are_found():
+def test_late_reads_with_drops_make_one_stretch_and_count_the_lost_lines():
+    """Lost lines do not end a steady stretch any more: the sample index counts them
+    (:func:`sample_index`), also under reads up to 4 ms late on a 5 ms log."""
+    from trispec.pipeline.sync import sample_index
+
     drops = (2000, 2001, 5000, 9000)                 # a 2-sample and two 1-sample drops
     t_ns, _, t_true = late_log(drops=drops)
-    starts, ends = _steady_stretches(t_ns, float(np.median(np.diff(t_ns))))
-    # the breaks are at the first sample after each drop (index in the written log)
-    expected = np.array([2000, 4998, 8997])
-    assert len(starts) == 4, starts
-    assert np.all(np.abs(starts[1:] - expected) <= 1), starts
-    # the rule on single steps, as before, would break it at hundreds of places
+    period = float(np.median(np.diff(t_ns)))
+    starts, ends = _steady_stretches(t_ns, period)
+    assert len(starts) == 1, starts
+    k = sample_index(t_ns, period)
+    true_k = np.rint((t_true - t_true[0]) / PERIOD).astype(np.int64)
+    assert np.mean(k == true_k) > 0.999, np.flatnonzero(k != true_k)[:10]
+    # the rule on single steps would break it at hundreds of places
     d = np.diff(t_ns)
-    period = np.median(d)
     assert np.count_nonzero((d < 0.5 * period) | (d > 1.5 * period)) > 300
 
 
-def test_exact_stamps_with_drops_break_exactly_at_the_drops():
-    t_ns, _, _ = late_log(mean=0.0, cap=0.0, drops=(100, 7000, 7001))
+@pytest.mark.parametrize("share", [0.02, 0.1, 0.3])
+def test_exact_or_late_stamps_with_many_lost_lines_keep_their_indices(share):
+    """2-30 % of the lines lost, single and in bursts of up to 12, with exact stamps and
+    with reads late by up to 60 % of a period: every index right (late reads + 2 %
+    lost lines left 0-1 valid curves of 22 in a recorder written from the contract)."""
+    from trispec.pipeline.sync import sample_index
+
+    rng = np.random.default_rng(11)
+    n = 40_000
+    keep = np.ones(n, bool)
+    starts = rng.choice(n - 20, int(share * n / 6), replace=False)
+    for a, m in zip(starts, rng.integers(1, 13, len(starts))):
+        keep[a:a + m] = False
+    keep[0] = True
+    idx = np.flatnonzero(keep)
+    for late in (0.0, 0.6):
+        t = T0_NS + np.rint((idx + rng.uniform(0, late, len(idx))) * PERIOD * 1e9).astype(
+            np.int64)
+        k = sample_index(t, PERIOD * 1e9)
+        assert np.mean(k == idx - idx[0]) > 0.999, (late, share)
+        assert len(_steady_stretches(t, PERIOD * 1e9)[0]) <= 3
+
+
+def test_a_long_pause_still_ends_a_stretch():
+    t_ns, _, _ = late_log(mean=0.0, cap=0.0)
+    t_ns = np.concatenate([t_ns[:5000], t_ns[5000:] + 2_000_000_000])   # a 2 s pause
     starts, _ = _steady_stretches(t_ns, float(np.median(np.diff(t_ns))))
-    assert starts.tolist() == [0, 100, 6999]
+    assert starts.tolist() == [0, 5000]
 
 
 @pytest.mark.parametrize("mean, cap", [(0.8e-3, 4e-3), (0.3e-3, 2.5e-3)])
@@ -615,3 +643,21 @@ def test_gps_noise_on_straight_track_makes_no_curve():
         ends.append(float(np.hypot(px[0] - true_x, py[0] - true_y)))
     assert np.median(ends) < 8.0, ends
     assert max(ends) < 30.0, ends
+
+
+@pytest.mark.parametrize("share, late", [(0.2, 0.6), (0.3, 0.0), (0.02, 0.6), (0.0, 0.6)])
+def test_the_period_is_not_stretched_by_lost_lines(share, late):
+    """The median over 256-sample spans counted samples, not periods: with 2 % of the
+    lines lost it was 2 % long, with 20 % in bursts 2.5 % (the first fix still 0.56 %:
+    spans with many lost lines were rounded to one period too few)."""
+    from trispec.pipeline.sync import steady_period_ns
+
+    rng = np.random.default_rng(int(share * 100) + 1)
+    n, period = 60_000, 10e6
+    keep = np.ones(n, bool)
+    starts = rng.choice(n - 20, int(share * n / 4), replace=False)
+    for a, m in zip(starts, rng.integers(1, 8, len(starts))):
+        keep[a:a + m] = False
+    idx = np.flatnonzero(keep)
+    t = T0_NS + np.rint((idx + rng.uniform(0, late, len(idx))) * period).astype(np.int64)
+    assert abs(steady_period_ns(t) / period - 1) < 2e-5
