@@ -609,6 +609,49 @@ def steady_period_ns(t_ns: np.ndarray) -> float:
             period = float(np.median(dur[ok] / m[ok]))
         if k == k_max:
             break
+    return _phase_refined_period(t, period)
+
+
+def _phase_refined_period(t: np.ndarray, period: float, block: int = 33) -> float:
+    """The period refined by the drift of the stamps' phase on it.
+
+    With ``P`` off by a share ``e``, the phase of the stamps on ``P`` turns by ``e`` per
+    sample: the circular mean phase of blocks of ``block`` samples, unwrapped, grows
+    linearly with the time in periods, and its slope is ``P_true / P - 1``.  The spans
+    of :func:`steady_period_ns` leave ~0.2 % where the reads are late by up to 0.9 of a
+    period (exponential delays, 40 Hz): over the 257 samples of :func:`sample_index`
+    the phase then turns by half a cycle, and the lost-line counting failed (a third
+    recorder).  Twice; blocks whose phases have no common centre (resultant below
+    :data:`_PHASE_COHERENCE`) are left out; unchanged with fewer than 8 such blocks.
+    """
+    n = len(t) // block
+    if n < 8 or not period > 0:
+        return period
+    for _ in range(2):
+        x = (t[:n * block] - t[0]).astype(np.float64) / period
+        ph = 2.0 * np.pi * (x - np.floor(x))
+        mc = np.cos(ph).reshape(n, block).mean(axis=1)
+        ms = np.sin(ph).reshape(n, block).mean(axis=1)
+        ok = np.hypot(mc, ms) > _PHASE_COHERENCE
+        if ok.sum() < 8:
+            return period
+        centre = np.unwrap(np.arctan2(ms[ok], mc[ok])) / (2.0 * np.pi)
+        xb = x.reshape(n, block).mean(axis=1)[ok]
+        # a straight line through the unwrapped phases, refitted without the blocks
+        # off it by more than 4 robust deviations (a step of the clock, a wrongly
+        # unwrapped block)
+        use = np.ones(len(xb), bool)
+        slope = 0.0
+        for _ in range(2):
+            if use.sum() < 8:
+                return period
+            slope, icpt = np.polyfit(xb[use], centre[use], 1)
+            res = centre - (slope * xb + icpt)
+            mad = float(np.median(np.abs(res[use] - np.median(res[use]))))
+            use = np.abs(res) <= 4.0 * 1.4826 * max(mad, 1e-6)
+        if not np.isfinite(slope) or abs(slope) > 0.05:
+            return period
+        period *= 1.0 + float(slope)
     return period
 
 
@@ -624,6 +667,10 @@ _STRETCH_GAP_S = 1.0
 #: unknown (polling, a rate the period does not fit).
 _PHASE_WINDOW = 257
 _PHASE_COHERENCE = 0.3
+#: Least share of the circle the stamps' phases must leave empty (after the smoothing
+#: over one bin each side: about 0.18 of the raw phases) for lost lines to be
+#: counted (:func:`sample_index`).
+_PHASE_EMPTY = 0.12
 
 
 def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
@@ -672,17 +719,21 @@ def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
         # occupies only every 6th-7th bin; its empty bins in between are no gap)
         hw = int(min(8, max(1, np.ceil(16.0 * stamp_resolution_ns(t) / period))))
         smooth = sum(np.roll(hist, j) for j in range(-hw, hw + 1))
-        # the middle of the widest run of the smallest smoothed counts
-        low = smooth == smooth.min()
-        if low.all():
-            cut = 0.5
-        else:
-            start = int(np.argmin(low))              # a bin that is not low
-            ring = np.roll(low, -start).astype(np.int8)
-            edges = np.diff(np.concatenate([[0], ring, [0]]))
-            rs, re_ = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-            best = int(np.argmax(re_ - rs))
-            cut = (((rs[best] + re_[best] - 1) / 2.0 + start) % 32 + 0.5) / 32.0
+        # the middle of the widest run of empty smoothed bins; where the phases leave
+        # less than :data:`_PHASE_EMPTY` of the circle empty (reads up to 0.9 of a
+        # period late), a lost line cannot be told from a late read: each line is the
+        # next sample, as before (the stretches then break at lost lines)
+        low = smooth == 0
+        if not low.any() or low.all():
+            return np.arange(n, dtype=np.int64)
+        start = int(np.argmin(low))              # a bin that is not empty
+        ring = np.roll(low, -start).astype(np.int8)
+        edges = np.diff(np.concatenate([[0], ring, [0]]))
+        rs, re_ = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+        best = int(np.argmax(re_ - rs))
+        if (re_[best] - rs[best]) / 32.0 < _PHASE_EMPTY:
+            return np.arange(n, dtype=np.int64)
+        cut = (((rs[best] + re_[best] - 1) / 2.0 + start) % 32 + 0.5) / 32.0
     else:
         cut = 0.5
     k_phase = np.floor(rel + 1.0 - cut).astype(np.int64)
