@@ -240,8 +240,9 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     Differentiating counts over such stamps turns the stamp error into speed noise,
     and at 80 km/h 0.3 % of train speed is a 0.3 % slip error.  So, within each
     stretch of steady sampling (:func:`_steady_stretches`: split where the offset
-    from a steady clock changes for good, a dropped sample, a gap, a reset), the
-    stamps are replaced by ``t_0 + k P + <r>``: ``P`` the stretch's least-squares
+    from a steady clock changes for good, a reset, a pause over 1 s), the stamps are
+    replaced by ``t_0 + k P + <r>``: ``k`` the sample's index on the clock with lost
+    lines counted (:func:`sample_index`), ``P`` the stretch's least-squares
     period, ``r = t - (t_0 + k P)`` the residual, ``<r>`` its mean over ``window_s``
     (two moving means of half of it; fewer samples at the stretch's ends), moved to
     the lower edge of the residuals where they are one-sided late reads
@@ -753,9 +754,11 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     """Start and end (exclusive) indices of the stretches of steady sampling.
 
     A stretch breaks where the offset of the stamps from a steady clock,
-    ``r_i = t_i - t_0 - i P``, changes for good by more than half a period: a dropped
-    sample, a gap, a reset of the logger (each moves every later offset by whole
-    periods).  A stamp that is off on its own does not break it: a logger that reads
+    ``r_i = t_i - t_0 - k_i P``, changes for good by more than half a period, and at
+    every pause over :data:`_STRETCH_GAP_S`.  ``k_i`` is the sample's index on the
+    clock with lost lines counted (:func:`sample_index`), so a lost line moves no
+    offset; where they cannot be counted (``k_i = i``) a dropped sample, like a reset
+    of the logger, moves every later offset by whole periods and breaks the stretch.  A stamp that is off on its own does not break it: a logger that reads
     its clock late (format part C) writes single steps anywhere from near 0 to near
     2 ``P`` and a rule on single steps (the rule used before: a step under 0.5 or over
     1.5 ``P``) broke such a log into hundreds of stretches too short to regularise
