@@ -385,8 +385,12 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
         if use_slip:
             z_in, z_out = zs_in, zs_out
         pk_s = float(sign * s[peak])
-        z_in = _bent_zero(sign * s, z_in, pk_s, -1, max(0, a - max(int(0.4 * (b - a)), 5)))
-        z_out = _bent_zero(sign * s, z_out, pk_s, +1, min(n - 1, b + max(int(0.4 * (b - a)), 5)))
+        ext = max(int(0.4 * (b - a)), 5)
+        lo_b, hi_b = max(0, a - ext), min(n - 1, b + ext)
+        # the excursion and its reach only (not the whole run's slip, twice per excursion)
+        part = sign * s[lo_b:hi_b + 1]
+        z_in = _bent_zero(part, z_in - lo_b, pk_s, -1, 0) + lo_b
+        z_out = _bent_zero(part, z_out - lo_b, pk_s, +1, hi_b - lo_b) + lo_b
         cut_in = a == 0 or not finite[max(a - 1, 0)] or (np.isfinite(z_in) and z_in < 0)
         cut_out = b >= n or not finite[min(b, n - 1)] or (
             np.isfinite(z_out) and z_out > n - 1)
@@ -428,7 +432,8 @@ def _bent_zero(s: np.ndarray, z: float, peak: float, direction: int, limit: int)
         return z
     near = s[max(0, i0 - 5):i0 + 6]
     near = near[np.isfinite(near)]
-    if not len(near) or float(np.median(near)) <= BEND_LEVEL * peak:
+    if not len(near) or float(np.partition(near, len(near) // 2)[len(near) // 2]) \
+            <= BEND_LEVEL * peak:
         return z
     path = s[limit:i0 + 1][::-1] if direction < 0 else s[i0:limit + 1]
     down = np.flatnonzero(~(path > BEND_ZERO_LEVEL * peak))   # NaN ends it too

@@ -231,7 +231,7 @@ def clean_stamps(table: LogTable, notes: list) -> tuple[np.ndarray, np.ndarray]:
 
 def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = None,
                       name: str = "", stretches: tuple | None = None,
-                      edge: str = "both") -> np.ndarray:
+                      edge: str = "both", clock: tuple | None = None) -> np.ndarray:
     """Sample times of a log sampled at a steady rate, from jittery or coarse stamps.
 
     The loggers sample on a steady clock but the stamps carry jitter and may be
@@ -262,6 +262,8 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
         Which late-read rules of :func:`_late_read_offset` apply (``skew``: only the
         skewed one; :func:`decide_time_base` applies the spread rule after its
         decision, which compares the stamps as written with these).
+    clock : (float, ndarray), optional
+        ``(steady_period_ns(t), sample_index(t, period))`` when the caller has them.
 
     Returns
     -------
@@ -271,12 +273,13 @@ def regularise_stamps(t_ns: np.ndarray, window_s: float, notes: list | None = No
     t = np.asarray(t_ns, dtype=np.int64)
     if len(t) < 8 or window_s <= 0:
         return t
-    period = steady_period_ns(t)
+    period, kidx = clock if clock is not None else (steady_period_ns(t), None)
     if not period > 0:
         return t
-    starts, ends = _steady_stretches(t, period) if stretches is None else stretches
+    if kidx is None:
+        kidx = sample_index(t, period)
+    starts, ends = _steady_stretches(t, period, kidx) if stretches is None else stretches
     seg = np.repeat(np.arange(len(starts)), ends - starts)
-    kidx = sample_index(t, period)
     j = np.arange(len(t)) - starts[seg]                      # index within the stretch
     k = kidx - kidx[starts][seg]                  # its periods (lost lines counted)
     n = (ends - starts)[seg]
@@ -600,10 +603,14 @@ def steady_period_ns(t_ns: np.ndarray) -> float:
     for k in (8, 32, 128, 256):
         k = min(k, k_max)
         dur = (t[k:] - t[:-k]).astype(np.float64)
+        m_prev = None
         for _ in range(3):  # again with the period found: spans with many lost lines
             if not period > 0:
                 break
             m = np.rint(dur / period)
+            if m_prev is not None and np.array_equal(m, m_prev):
+                break                     # the same periods: the same estimate
+            m_prev = m
             ok = m >= k                   # never fewer periods than steps
             if not ok.any():
                 break
@@ -750,7 +757,8 @@ def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(step)]).astype(np.int64)
 
 
-def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+def _steady_stretches(t: np.ndarray, period: float,
+                      kidx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Start and end (exclusive) indices of the stretches of steady sampling.
 
     A stretch breaks where the offset of the stamps from a steady clock,
@@ -783,7 +791,8 @@ def _steady_stretches(t: np.ndarray, period: float) -> tuple[np.ndarray, np.ndar
     if n < 2 * w + 2:
         brk = np.flatnonzero((d < 0.5 * period) | (d > 1.5 * period)) + 1
         return np.concatenate([[0], brk]), np.concatenate([brk, [n]])
-    kidx = sample_index(t, period)
+    if kidx is None:
+        kidx = sample_index(t, period)
     r = (t - t[0]).astype(np.float64) - kidx * period
     m = median_filter(r, size=w, mode="nearest")     # centred medians
     h = w // 2
@@ -1052,9 +1061,13 @@ def decide_time_base(t_ns: np.ndarray, counts: list, name: str, window_s="auto",
     else:
         # the evidence is gathered under an override too: the warnings then say when
         # the data contradict it
-        starts, ends = _steady_stretches(t, steady_period_ns(t))
+        p_steady = steady_period_ns(t)
+        kidx = sample_index(t, p_steady)
+        starts, ends = _steady_stretches(t, p_steady, kidx)
         t_reg = regularise_stamps(t, w if override and w > 0 else _AUTO_WINDOW_S,
-                                  stretches=(starts, ends), edge="skew")
+                                  stretches=(starts, ends), edge="skew",
+                                  clock=(p_steady, kidx))
+        del kidx
         # decision units: the steady stretches cut into blocks of _DECISION_BLOCK_S
         k = np.arange(len(t)) - np.repeat(starts, ends - starts)
         block = max(4 * _MIN_EVIDENCE, int(round(_DECISION_BLOCK_S * 1e9 / period)))
