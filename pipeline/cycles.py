@@ -389,8 +389,9 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
         lo_b, hi_b = max(0, a - ext), min(n - 1, b + ext)
         # the excursion and its reach only (not the whole run's slip, twice per excursion)
         part = sign * s[lo_b:hi_b + 1]
-        z_in = _bent_zero(part, z_in - lo_b, pk_s, -1, 0) + lo_b
-        z_out = _bent_zero(part, z_out - lo_b, pk_s, +1, hi_b - lo_b) + lo_b
+        half_step = 0.25 * (b - a)     # the excursion above threshold: ~2 steps
+        z_in = _bent_zero(part, z_in - lo_b, pk_s, -1, 0, half_step) + lo_b
+        z_out = _bent_zero(part, z_out - lo_b, pk_s, +1, hi_b - lo_b, half_step) + lo_b
         cut_in = a == 0 or not finite[max(a - 1, 0)] or (np.isfinite(z_in) and z_in < 0)
         cut_out = b >= n or not finite[min(b, n - 1)] or (
             np.isfinite(z_out) and z_out > n - 1)
@@ -407,9 +408,12 @@ def find_excursions(slip: np.ndarray, cfg: Config, dv: np.ndarray | None = None,
 BEND_LEVEL = 0.03
 #: ... and is moved outwards to where the slip has come down to this share of the peak.
 BEND_ZERO_LEVEL = 0.01
+#: ... and stays there for this many samples.
+BEND_HOLD = 20
 
 
-def _bent_zero(s: np.ndarray, z: float, peak: float, direction: int, limit: int) -> float:
+def _bent_zero(s: np.ndarray, z: float, peak: float, direction: int, limit: int,
+               max_move: float = np.inf) -> float:
     """The zero of an excursion's flank where the flank is not straight.
 
     The flank lines (:func:`_flank_zero`, over 15-60 % of the peak) find the zero of a
@@ -420,8 +424,10 @@ def _bent_zero(s: np.ndarray, z: float, peak: float, direction: int, limit: int)
     recorder written from the contract alone).  Where the slip at the line zero is
     above :data:`BEND_LEVEL` of the peak, the zero is moved outwards (``direction`` -1
     before the excursion, +1 after it, not beyond ``limit``) to the first sample at
-    which the slip is down to :data:`BEND_ZERO_LEVEL` of it.  On a straight flank the
-    slip at the line zero is zero within its noise and nothing moves.
+    which the slip is down to :data:`BEND_ZERO_LEVEL` of it and stays there for
+    :data:`BEND_HOLD` samples, at most ``max_move`` samples away (half a step: the
+    line zeros of an e^3x ramp are 0.3 step inside).  On a straight flank the slip at
+    the line zero is zero within its noise and nothing moves.
 
     ``s`` is the slip, positive on the excursion's side; ``z`` a fractional index.
     """
@@ -436,8 +442,15 @@ def _bent_zero(s: np.ndarray, z: float, peak: float, direction: int, limit: int)
             <= BEND_LEVEL * peak:
         return z
     path = s[limit:i0 + 1][::-1] if direction < 0 else s[i0:limit + 1]
-    down = np.flatnonzero(~(path > BEND_ZERO_LEVEL * peak))   # NaN ends it too
-    if not len(down):
+    path = path[:max(int(max_move), 1) + BEND_HOLD]
+    below = ~(path > BEND_ZERO_LEVEL * peak)                  # NaN ends it too
+    # down for good: BEND_HOLD samples in a row (noise dipping below the level once
+    # moved a zero by a second on a synthetic noisy slip; a review)
+    if len(below) < BEND_HOLD:
+        return z
+    run = np.convolve(below.astype(np.int32), np.ones(BEND_HOLD, np.int32), "valid")
+    down = np.flatnonzero(run == BEND_HOLD)
+    if not len(down) or down[0] > max_move:
         return z
     return float(i0 + direction * int(down[0]))
 

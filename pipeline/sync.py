@@ -617,7 +617,39 @@ def steady_period_ns(t_ns: np.ndarray) -> float:
             period = float(np.median(dur[ok] / m[ok]))
         if k == k_max:
             break
-    return _phase_refined_period(t, period)
+    # the spans counted in samples (the estimate before): right without lost lines,
+    # never fooled by coarse stamps; the one counted in periods: right with lost lines,
+    # but a period that is no whole number of stamp ticks can lock it onto a wrong count
+    # (millisecond stamps at 263 Hz: the single steps say 3 ms, 8-sample spans then
+    # count 9 periods, consistently, 11-30 % short; a review).  The stamps' phases on
+    # the right period hold together within short blocks, on a wrong one they turn:
+    # the more coherent candidate is refined.
+    k = k_max
+    by_samples = float(np.median((t[k:] - t[:-k]) / k))
+    if stamp_resolution_ns(t) > by_samples / 8:
+        # coarse stamps: a period of whole ticks is perfectly coherent on them (10 ms
+        # stamps of a 70 Hz log on 10 ms), and steps of one and two ticks are a 70 Hz
+        # log rounded or a 100 Hz log with lost lines alike: the spans in samples, as
+        # before, refined by the phase where it holds together (it does not on a
+        # 10 ms grid: there lost lines still lengthen the period)
+        best = by_samples
+    else:
+        best = max((period, by_samples), key=lambda p: _block_coherence(t, p))
+    return _phase_refined_period(t, best)
+
+
+def _block_coherence(t: np.ndarray, period: float, block: int = 33) -> float:
+    """Mean resultant length of the stamps' phases on ``period`` in blocks of ``block``
+    samples (1: every block's stamps at one phase; near 0 for a wrong period, whose
+    phase turns within a block); 0 for a log shorter than one block."""
+    n = len(t) // block
+    if n < 1 or not period > 0:
+        return 0.0
+    x = (t[:n * block] - t[0]).astype(np.float64) / period
+    ph = 2.0 * np.pi * (x - np.floor(x))
+    mc = np.cos(ph).reshape(n, block).mean(axis=1)
+    ms = np.sin(ph).reshape(n, block).mean(axis=1)
+    return float(np.mean(np.hypot(mc, ms)))
 
 
 def _phase_refined_period(t: np.ndarray, period: float, block: int = 33) -> float:
@@ -679,6 +711,9 @@ _PHASE_COHERENCE = 0.3
 #: over one bin each side: about 0.18 of the raw phases) for lost lines to be
 #: counted (:func:`sample_index`).
 _PHASE_EMPTY = 0.12
+#: ... and the two halves of the window must agree on the phase within this share of
+#: a period.
+_PHASE_HALVES_AGREE = 0.1
 
 
 def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
@@ -707,14 +742,22 @@ def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
         return np.arange(n, dtype=np.int64)
     x = (t - t[0]).astype(np.float64) / period
     ph = 2.0 * np.pi * (x - np.floor(x))
-    w = min(_PHASE_WINDOW, n) | 1
+    w = min(_PHASE_WINDOW, n - 1 + n % 2)           # odd, at most n
     h = w // 2
     cz = np.concatenate([[0.0], np.cumsum(np.cos(ph))])
     sz = np.concatenate([[0.0], np.cumsum(np.sin(ph))])
     i = np.arange(n)
     lo, hi = np.clip(i - h, 0, n - w), np.clip(i - h, 0, n - w) + w
     mc, ms = (cz[hi] - cz[lo]) / w, (sz[hi] - sz[lo]) / w
-    coherent = np.hypot(mc, ms) > _PHASE_COHERENCE
+    # and each half of the window on its own, with the same centre: a window across a
+    # rate change without a gap is coherent on one side only, and counted every 4th
+    # step of a 250 Hz stretch after a 200 Hz one as a lost line (a review)
+    lh, rh = np.maximum(i - h, 0), np.minimum(i + h, n - 1) + 1
+    left = ((cz[i + 1] - cz[lh]) + 1j * (sz[i + 1] - sz[lh])) / np.maximum(i + 1 - lh, 1)
+    right = ((cz[rh] - cz[i]) + 1j * (sz[rh] - sz[i])) / np.maximum(rh - i, 1)
+    agree = np.abs(np.angle(left * np.conj(right))) < 2.0 * np.pi * _PHASE_HALVES_AGREE
+    coherent = ((np.hypot(mc, ms) > _PHASE_COHERENCE) & (np.abs(left) > _PHASE_COHERENCE)
+                & (np.abs(right) > _PHASE_COHERENCE) & agree)
     centre = np.unwrap(np.arctan2(ms, mc)) / (2.0 * np.pi)
     rel = x - centre
     # the rounding cut: the emptiest arc of the phases about their centre (late reads
@@ -782,7 +825,12 @@ def _steady_stretches(t: np.ndarray, period: float,
     single break but unsteady sampling (a rate change without a gap, polling): there
     the rule on single steps cuts, so that no stretch spans two rates (one did, and
     its steady clock moved stamps by up to 0.84 s).  Logs shorter than twice the
-    window keep the rule on single steps.
+    window keep the rule on single steps.  ``period`` is the log's steady period
+    (:func:`steady_period_ns`).  A logger restarted after a pause under 1 s, off its
+    old phase by less than half a period, is not broken off: its phase step is smeared
+    over the 5 s mean of :func:`regularise_stamps` (up to 1 ms at 200 Hz; a rule on the
+    offset levels across counted lost lines broke late-read logs with 30 % lost lines
+    at noise and lost 2 curves of 22, so it is not used).
     """
     t = np.asarray(t, dtype=np.int64)
     n = len(t)
@@ -2260,7 +2308,7 @@ _CURVE_MAX_BULGE_M = 400.0
 
 #: Curvature change over the span, as a share of the arc's curvature, from which the
 #: end curvature is that of a clothoid fit (:func:`_end_curvature`).
-_CLOTHOID_CHANGE = 0.5
+_CLOTHOID_CHANGE = 0.8
 
 
 def _end_curvature(d, x, y, end: int, sign: int, reach: float = 0.0) -> float:
@@ -2315,14 +2363,28 @@ def _end_curvature(d, x, y, end: int, sign: int, reach: float = 0.0) -> float:
     if chosen is None:
         return 0.0
     cubic = fit(base + [u ** 3 / 6.0])
-    # ... and where the curvature it finds changes by more than half the plain arc's
+    # ... and where the curvature it finds changes by more than 0.8 of the plain arc's
     # over the span: on a steady arc the end heading (a chord's) and the circle's
     # non-polynomial terms give it a change of 5-40 % (noise-free arcs of R = 1500 to
-    # 600 m), a curve ending inside the span 160 %
+    # 600 m; more with 3 m of GPS noise), a curve ending inside the span 160 %
     if (cubic is not None
             and abs(cubic[0][3]) > _CURVE_SIGMAS * np.sqrt(max(cubic[1][3, 3], 0))
             and abs(cubic[0][3]) * float(np.ptp(u)) > _CLOTHOID_CHANGE * abs(chosen[0][2])):
-        chosen = cubic
+        # the clothoid's end curvature only between 0 and the plain arc's (same sign,
+        # never larger): past a transition curve the cubic overshoots through zero and
+        # bent the straight the other way (2-3 x worse than the plain arc; a review)
+        k_arc, k_end = float(chosen[0][2]), float(cubic[0][2])
+        k_end = float(np.clip(k_end, min(0.0, k_arc), max(0.0, k_arc)))
+        se_end = float(np.sqrt(max(cubic[1][2, 2], 0.0)))
+        # and only where the end curvature differs from the plain arc's by more than
+        # its own error: with 3 m of GPS noise on a steady arc the cubic is picked now
+        # and then, and its end curvature is then no better than the arc's (a review:
+        # p90 193 m against 129 m after 600 m on R = 600 m)
+        if abs(k_end - k_arc) > _CURVE_SIGMAS * se_end:
+            lim = 1.0 / _CURVE_MIN_RADIUS_M
+            if reach > 0:
+                lim = min(lim, 2.0 * _CURVE_MAX_BULGE_M / reach ** 2)
+            return float(np.clip(k_end, -lim, lim))
     coef, cov = chosen
     kappa, se = float(coef[2]), float(np.sqrt(max(cov[2, 2], 0.0)))
     if not np.isfinite(kappa) or abs(kappa) <= _CURVE_SIGMAS * se:

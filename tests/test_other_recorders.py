@@ -73,10 +73,10 @@ def test_late_reads_with_drops_make_one_stretch_and_count_the_lost_lines():
     idx = np.delete(np.arange(12_000), [2000, 2001, 5000, 9000])
     t_ns = T0_NS + np.rint((idx + rng.uniform(0, 0.6, len(idx))) * PERIOD * 1e9).astype(
         np.int64)
-    period = float(np.median(np.diff(t_ns)))
+    period = steady_period_ns(t_ns)                   # as decide_time_base passes it
     starts, ends = _steady_stretches(t_ns, period)
     assert len(starts) == 1, starts
-    k = sample_index(t_ns, steady_period_ns(t_ns))
+    k = sample_index(t_ns, period)
     assert np.array_equal(k, idx - idx[0])
 
 
@@ -676,4 +676,85 @@ def test_the_period_is_not_stretched_by_lost_lines(share, late):
         keep[a:a + m] = False
     idx = np.flatnonzero(keep)
     t = T0_NS + np.rint((idx + rng.uniform(0, late, len(idx))) * period).astype(np.int64)
+    # stamps written to the microsecond (a log whose every stamp is a whole 10 ms is
+    # read as 10 ms stamps: then lost lines and a period off the tick grid cannot be
+    # told apart, and the spans in samples are taken, see steady_period_ns)
+    t += rng.integers(0, 2, len(t)) * 1000
     assert abs(steady_period_ns(t) / period - 1) < 2e-5
+
+
+@pytest.mark.parametrize("rate_hz, res_ns", [(229.5, 1_000_000), (262.8, 1_000_000),
+                                             (303.5, 1_000_000), (185.0, 1_000_000),
+                                             (70.0, 10_000_000), (42.0, 10_000_000)])
+def test_coarse_stamps_off_the_tick_grid_keep_their_period(rate_hz, res_ns):
+    """Millisecond stamps at 263 Hz: the single steps say 3 ms and the spans counted in
+    periods locked onto 9 periods per 8 samples, 11-30 % short (a review); 10 ms stamps
+    of a 70 Hz log are perfectly coherent on 10 ms.  The spans in samples are taken."""
+    from trispec.pipeline.sync import steady_period_ns
+
+    rng = np.random.default_rng(5)
+    period = 1e9 / rate_hz
+    rel = np.arange(int(300 * rate_hz)) * period + rng.uniform(0, 0.3 * res_ns,
+                                                               int(300 * rate_hz))
+    t = T0_NS + (np.floor(rel / res_ns).astype(np.int64) * res_ns)   # T0 on every grid
+    assert abs(steady_period_ns(t) / period - 1) < 2e-3
+
+
+def test_a_rate_change_without_a_gap_counts_no_lost_lines():
+    """200 Hz then 250 Hz with no gap: the phase window across the change is coherent
+    on one side only, and must not count every 4th step as a lost line (a review)."""
+    from trispec.pipeline.sync import sample_index
+
+    a = np.arange(4000) * 5e6
+    b = a[-1] + np.arange(1, 4001) * 4e6
+    t = (T0_NS + np.concatenate([a, b])).astype(np.int64)
+    k = sample_index(t, 5e6)
+    assert np.count_nonzero(np.diff(k[:4000]) != 1) == 0
+    assert np.count_nonzero(np.diff(k) >= 2) == 0
+
+
+def test_short_even_logs_count_their_lost_lines():
+    from trispec.pipeline.sync import sample_index
+
+    for n in (200, 240):
+        idx = np.delete(np.arange(n + 6), [50, 51, 100, 150, 170, 190])
+        t = (T0_NS + idx * 5_000_000).astype(np.int64)
+        assert np.array_equal(sample_index(t, 5e6), idx - idx[0])
+
+
+def test_the_curve_ending_in_a_transition_is_not_bent_the_other_way():
+    """An arc, a 100 m transition curve and a straight from 200 m before the last fix:
+    the cubic's end curvature overshot through zero (2-3 x worse than the plain arc, a
+    review); clamped between 0 and the arc's, the extrapolation stays near the straight."""
+    from pathlib import Path
+
+    from trispec.ingest.readers import BadLines, LogTable
+    from trispec.pipeline.sync import _position
+
+    v, r = 25.0, 800.0
+    t = np.arange(0, 100.0, 0.1)
+    s = v * t
+    s_lost = s[-1] - 600.0
+    s1 = s_lost - 300.0                               # the arc ends, the clothoid begins
+    s2 = s1 + 100.0                                   # the straight begins
+    kappa = np.where(s < s1, 1 / r, np.where(s < s2, (s2 - s) / (s2 - s1) / r, 0.0))
+    ds = np.diff(s, prepend=s[0])
+    th = np.cumsum(kappa * ds)
+    x = 150_000 + np.cumsum(np.cos(th) * ds)
+    y = 460_000 + np.cumsum(np.sin(th) * ds)
+    lost = s > s_lost
+    rng = np.random.default_rng(3)
+    fix = np.where(lost, 0, 2)
+    xs = np.where(lost, np.nan, x + rng.normal(0, 0.3, len(x)))
+    ys = np.where(lost, np.nan, y + rng.normal(0, 0.3, len(y)))
+    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
+    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
+                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
+                   np.arange(1, len(t) + 1), len(t), False, BadLines())
+    odo_t = T0_NS + np.rint(np.arange(0, 100.0, 0.01) * 1e9).astype(np.int64)
+    odo = v * np.arange(0, 100.0, 0.01)
+    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    px, py, _ = pos.at(s[lost])
+    err = np.hypot(px - x[lost], py - y[lost])
+    # the plain arc of the last 300 m gave ~50 m here, the unclamped cubic ~115 m
+    assert err.max() < 40.0, err.max()
