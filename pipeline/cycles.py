@@ -614,7 +614,7 @@ def middle_zero(p, q) -> float:
     each line zero lies inside its own excursion, ~0.15 step away from the crossing on
     either side, and only their mean is the zero-slip point where the Fx zero is read
     (:func:`fx_zero_drift`) and the traction half ends.  Either one alone where the
-    other is unknown; NaN without both excursions' zeros.
+    other is unknown; NaN where neither is known.
     """
     z = [x for x in ((p.zero_out if p is not None else np.nan),
                      (q.zero_in if q is not None else np.nan)) if np.isfinite(x)]

@@ -774,7 +774,9 @@ def sample_index(t_ns: np.ndarray, period: float) -> np.ndarray:
         # less than :data:`_PHASE_EMPTY` of the circle empty (reads up to 0.9 of a
         # period late), a lost line cannot be told from a late read: each line is the
         # next sample, as before (the stretches then break at lost lines)
-        low = smooth == 0
+        # ("empty": under 0.1 % of the fullest smoothed bin, so that a few stray stamps,
+        # glitches or a burst, do not fill the arc)
+        low = smooth <= 1e-3 * smooth.max()
         if not low.any() or low.all():
             return np.arange(n, dtype=np.int64)
         start = int(np.argmin(low))              # a bin that is not empty
