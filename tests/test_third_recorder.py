@@ -144,3 +144,37 @@ def test_distance_follows_the_train_pulses(tmp_path):
     np.testing.assert_allclose(b["distance_m"], a["distance_m"], rtol=1e-3)
     runs = pd.read_csv(bad / "runs.csv", keep_default_na=False)
     assert "+1.5 %" in runs["warnings"].iloc[0]
+
+
+def _table(t_ns):
+    from pathlib import Path
+
+    from trispec.ingest.readers import BadLines, LogTable
+
+    n = len(t_ns)
+    return LogTable(Path("counters.log"), "counters", np.asarray(t_ns, np.int64),
+                    {"wheel_pulses": np.arange(n), "cor_pulses": np.arange(n)},
+                    np.arange(2, n + 2), n + 1, True, BadLines())
+
+
+def test_a_clock_set_back_under_a_second_is_warned():
+    """0.3 s back, the log going on from there: warned with its file and line; a lone
+    early stamp or lines a few ms out of order are not a step."""
+    from trispec.pipeline.sync import clock_step_warnings
+
+    t = 1_225_836_000 * 10**9 + np.arange(4000) * 5_000_000
+    stepped = t.copy()
+    stepped[2000:] -= 300_000_000
+    w = clock_step_warnings({"counters": _table(stepped)}, 1.0)
+    assert len(w) == 1 and w[0].startswith("counters.log line 2002: the stamps step back "
+                                           "by 0.300 s")
+    lone = t.copy()
+    lone[2000] -= 300_000_000
+    swapped = t.copy()
+    swapped[[2000, 2001]] = swapped[[2001, 2000]]
+    for case in (lone, swapped, t):
+        assert clock_step_warnings({"counters": _table(case)}, 1.0) == []
+    # a jump back of more than min_clock_jump_s is the clock-jump refusal's, not this
+    big = t.copy()
+    big[2000:] -= 2_000_000_000
+    assert clock_step_warnings({"counters": _table(big)}, 1.0) == []
