@@ -575,13 +575,16 @@ def stamp_resolution_ns(t_ns: np.ndarray) -> int:
 def steady_period_ns(t_ns: np.ndarray) -> float:
     """The sampling period [ns] of a log, robust to coarse stamps, jitter and drops.
 
-    The median over the log of the mean period across 256 samples,
-    ``(t[i + 256] - t[i]) / m`` (fewer for short logs) with ``m`` the span's periods
-    (below): the median of single steps is
-    a whole number of stamp ticks (a 240 Hz log stamped to the millisecond gives
-    4 ms, 4 % off, and the stretches of :func:`_steady_stretches` then flickered at
-    every sample), and a mean over all steps counts gaps.  A span holding a drop or a
-    gap is an outlier of the median.
+    Two candidates, each the median over the log of a span's duration over its length:
+    over 256-sample spans counted in samples (as before: exact without lost lines, but
+    2 % long with 2 % of the lines lost), and counted in periods (below: right with lost
+    lines).  Stamps coarser than an eighth of the period take the first; otherwise the
+    one on which the stamps' phases hold together best (:func:`_block_coherence`).
+    The one taken is refined by the drift of the phases (:func:`_phase_refined_period`).
+    Single steps alone are no estimate: their median is a whole number of stamp ticks
+    (a 240 Hz log stamped to the millisecond gives 4 ms, 4 % off, and the stretches of
+    :func:`_steady_stretches` then flickered at every sample), and a mean over all
+    steps counts gaps.
     """
     t = np.asarray(t_ns, dtype=np.int64)
     if len(t) < 3:
