@@ -122,7 +122,8 @@ _MALLOC_TRIM = None
 
 def _span(table) -> tuple[int, int] | None:
     """First and last stamp [ns] of the bulk of a log (1st and 99th percentile: a stray
-    stamp does not widen it); None for a log absent or empty."""
+    stamp does not widen it); None for a log absent or empty.
+    """
     if table is None or len(table) < 2:
         return None
     lo, hi = np.percentile(table.utc_ns, [1.0, 99.0])
@@ -254,7 +255,8 @@ def _frame_count_note(spec: RunSpec, camera: int, n_logged: int) -> list[str]:
     frames the recorder logged but did not write).  The clips show placeholders for
     frames beyond a segment's end; where frames are missing inside a segment the
     pictures after them cannot be placed and may be shifted (a recorder written from
-    the contract alone: 60 frames, 2.4 s).  Only the container headers are read."""
+    the contract alone: 60 frames, 2.4 s).  Only the container headers are read.
+    """
     video = index_camera(spec.path, camera)
     if video is None or not video.segments:
         return []

@@ -644,7 +644,8 @@ def steady_period_ns(t_ns: np.ndarray) -> float:
 def _block_coherence(t: np.ndarray, period: float, block: int = 33) -> float:
     """Mean resultant length of the stamps' phases on ``period`` in blocks of ``block``
     samples (1: every block's stamps at one phase; near 0 for a wrong period, whose
-    phase turns within a block); 0 for a log shorter than one block."""
+    phase turns within a block); 0 for a log shorter than one block.
+    """
     n = len(t) // block
     if n < 1 or not period > 0:
         return 0.0
@@ -814,7 +815,8 @@ def _steady_stretches(t: np.ndarray, period: float,
     every pause over :data:`_STRETCH_GAP_S`.  ``k_i`` is the sample's index on the
     clock with lost lines counted (:func:`sample_index`), so a lost line moves no
     offset; where they cannot be counted (``k_i = i``) a dropped sample, like a reset
-    of the logger, moves every later offset by whole periods and breaks the stretch.  A stamp that is off on its own does not break it: a logger that reads
+    of the logger, moves every later offset by whole periods and breaks the stretch.
+    A stamp that is off on its own does not break it: a logger that reads
     its clock late (format part C) writes single steps anywhere from near 0 to near
     2 ``P`` and a rule on single steps (the rule used before: a step under 0.5 or over
     1.5 ``P``) broke such a log into hundreds of stretches too short to regularise
@@ -1869,7 +1871,8 @@ def _train_from_tacho(tacho, grid, t0, n, fs, max_v, max_gap_ns, gap, time_base,
 
 def _check_odometer(odo_t, odo, p_t, p_d, warnings_out, notes) -> None:
     """Warn where the odometer and the train pulses disagree over the run
-    (:data:`ODOMETER_TOLERANCE`); ``odo`` monotonic, ``p_d`` the pulse distance [m]."""
+    (:data:`ODOMETER_TOLERANCE`); ``odo`` monotonic, ``p_d`` the pulse distance [m].
+    """
     a, b = max(odo_t[0], p_t[0]), min(odo_t[-1], p_t[-1])
     if b <= a:
         return

@@ -803,7 +803,8 @@ def _build(b, classifier, tracks, pictures, *, modes, limits, extra_layers,
 
 def has_layers(tracks, n_rejected: int, extra_layers) -> bool:
     """Whether the layers document has anything: a track of two fixes or more, a
-    rejected located cycle, or an extra layer."""
+    rejected located cycle, or an extra layer.
+    """
     return bool(n_rejected or tuple(extra_layers)
                 or any(len(t["lat"]) >= 2 for t in (tracks or {}).values()))
 
@@ -1103,7 +1104,8 @@ def _write_kmz_archive(path: Path, doc: bytes, members: dict, limits,
                        layers: bytes | None = None) -> Path:
     """The KMZ (zip) of ``doc`` (first, as Google Earth and GDAL take the first KML of
     the archive), the layers document, icon, legend and the packed pictures,
-    atomically."""
+    atomically.
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
         with zipfile.ZipFile(tmp, "w") as zf:
@@ -1171,7 +1173,8 @@ def layers_path(kml_path) -> Path:
 def write_kml_file(path, classifier: pd.DataFrame, tracks=None, *, out_dir=None,
                    limits=(LOW_LIMIT, HIGH_LIMIT), extra_layers=()) -> Path:
     """Write ``campaign.kml`` (the KMZ's document with links to the files beside it) and,
-    when it links one, its layers document :func:`layers_path` beside it."""
+    when it links one, its layers document :func:`layers_path` beside it.
+    """
     path = Path(path)
     df = _with_paths(classifier, out_dir if out_dir is not None else path.parent)
     lname = layers_path(path).name

@@ -50,7 +50,8 @@ def late_log(seed=0, n=12_000, mean=0.8e-3, cap=4e-3, frac=1.0, drops=()):
 def test_reads_late_up_to_most_of_a_period_break_at_the_drops_as_before():
     """Reads up to 0.8 of a period late leave too little of the phase circle empty to
     tell a lost line from a late read (:data:`_PHASE_EMPTY`): there the stretches break
-    at the lost lines, found from the offset levels, not at single steps."""
+    at the lost lines, found from the offset levels, not at single steps.
+    """
     drops = (2000, 2001, 5000, 9000)                 # a 2-sample and two 1-sample drops
     t_ns, _, t_true = late_log(drops=drops)
     starts, ends = _steady_stretches(t_ns, float(np.median(np.diff(t_ns))))
@@ -66,7 +67,8 @@ def test_reads_late_up_to_most_of_a_period_break_at_the_drops_as_before():
 
 def test_late_reads_with_drops_make_one_stretch_and_count_the_lost_lines():
     """Lost lines do not end a steady stretch where the phases leave room: the sample
-    index counts them (:func:`sample_index`), under reads up to 60 % of a period late."""
+    index counts them (:func:`sample_index`), under reads up to 60 % of a period late.
+    """
     from trispec.pipeline.sync import sample_index
 
     rng = np.random.default_rng(2)
@@ -84,14 +86,15 @@ def test_late_reads_with_drops_make_one_stretch_and_count_the_lost_lines():
 def test_exact_or_late_stamps_with_many_lost_lines_keep_their_indices(share):
     """2-30 % of the lines lost, single and in bursts of up to 12, with exact stamps and
     with reads late by up to 60 % of a period: every index right (late reads + 2 %
-    lost lines left 0-1 valid curves of 22 in a recorder written from the contract)."""
+    lost lines left 0-1 valid curves of 22 in a recorder written from the contract).
+    """
     from trispec.pipeline.sync import sample_index
 
     rng = np.random.default_rng(11)
     n = 40_000
     keep = np.ones(n, bool)
     starts = rng.choice(n - 20, int(share * n / 6), replace=False)
-    for a, m in zip(starts, rng.integers(1, 13, len(starts))):
+    for a, m in zip(starts, rng.integers(1, 13, len(starts)), strict=True):
         keep[a:a + m] = False
     keep[0] = True
     idx = np.flatnonzero(keep)
@@ -129,7 +132,8 @@ def test_rounding_keeps_the_mean_and_wide_jitter_moves_at_most_its_half_width():
     """Millisecond rounding is not shifted (its centre is the truth).  Deviations wider
     than three stamp resolutions are taken as delays (a stamp cannot come before its
     sample) and the clock goes to their lower edge: for symmetric jitter of +-400 us
-    that costs at most its half-width, for uniform late reads it removes their mean."""
+    that costs at most its half-width, for uniform late reads it removes their mean.
+    """
     rng = np.random.default_rng(3)
     n = 8000
     t_true = np.arange(n) * PERIOD
@@ -144,7 +148,8 @@ def test_rounding_keeps_the_mean_and_wide_jitter_moves_at_most_its_half_width():
 @pytest.mark.parametrize("rate_hz", [40.0, 100.0])
 def test_uniform_late_reads_of_a_slow_counter_log_are_moved_to_their_edge(rate_hz):
     """Reads late by U(0, 0.6) of a period (no skew) left the log late by their mean,
-    7.5 ms at 40 Hz (a third recorder written from the contract alone: COF +0.011)."""
+    7.5 ms at 40 Hz (a third recorder written from the contract alone: COF +0.011).
+    """
     rng = np.random.default_rng(7)
     period = 1.0 / rate_hz
     t_true = np.arange(int(600 * rate_hz)) * period
@@ -501,17 +506,34 @@ def test_wheel_up_zero_leaves_out_the_ramps():
     assert abs(mean - zero) > 0.01 * level          # what the mean gave
 
 
-@pytest.mark.parametrize("radius_m", [1500.0, -900.0, np.inf])
-def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
-    """GPS lost for the last 600 m of a run on an arc: the position is extrapolated along
-    the curvature of the last 150 m of fixes (a straight line was 120 m off on a
-    1500 m arc); on straight track it stays straight.
+def _position_with_outage(t, x, y, lost, v, xs=None, ys=None):
+    """``_position`` of a GPS log over the true track ``x, y`` [RD m] at times ``t``
+    [s] with the fixes in ``lost`` missing, on a train at constant speed ``v`` [m/s]
+    (odometer at 100 Hz); ``xs, ys`` the fixes as logged (default: the true track).
     """
     from pathlib import Path
 
     from trispec.ingest.readers import BadLines, LogTable
     from trispec.pipeline.sync import _position
 
+    fix = np.where(lost, 0, 2)
+    xs = np.where(lost, np.nan, x if xs is None else xs)
+    ys = np.where(lost, np.nan, y if ys is None else ys)
+    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
+    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
+                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
+                   np.arange(1, len(t) + 1), len(t), False, BadLines())
+    tt = np.arange(0, round(t[-1] + 0.1, 6), 0.01)
+    odo_t = T0_NS + np.rint(tt * 1e9).astype(np.int64)
+    return _position(gps, odo_t, v * tt, T0_NS, Config(), [])
+
+
+@pytest.mark.parametrize("radius_m", [1500.0, -900.0, np.inf])
+def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
+    """GPS lost for the last 600 m of a run on an arc: the position is extrapolated along
+    the curvature of the last 150 m of fixes (a straight line was 120 m off on a
+    1500 m arc); on straight track it stays straight.
+    """
     v = 25.0
     t = np.arange(0, 80.0, 0.1)                       # 10 Hz GPS, 2 km of track
     s = v * t
@@ -522,15 +544,7 @@ def test_an_outage_to_the_end_of_the_run_follows_the_curve(radius_m):
     else:
         x, y = 150_000 + s, 460_000 + 0 * s
     lost = s > s[-1] - 600.0
-    fix = np.where(lost, 0, 2)
-    xs, ys = np.where(lost, np.nan, x), np.where(lost, np.nan, y)
-    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
-    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
-                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
-                   np.arange(1, len(t) + 1), len(t), False, BadLines())
-    odo_t = T0_NS + np.rint(np.arange(0, 80.0, 0.01) * 1e9).astype(np.int64)
-    odo = v * np.arange(0, 80.0, 0.01)
-    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    pos = _position_with_outage(t, x, y, lost, v)
     px, py, src = pos.at(s[lost])
     err = np.hypot(px - x[lost], py - y[lost])
     assert (src == 4).all()                            # said: extrapolated
@@ -542,12 +556,8 @@ def test_an_outage_after_a_curve_ends_is_not_extrapolated_along_the_curve(radius
     """The track curve ends 100 m before the GPS is lost for the last 600 m of the run:
     the curvature taken is the one at the last fix (a clothoid fit), not the mean over
     the last 300 m, which carried the ended curve on into the straight (126-184 m off in
-    a recorder written from the contract alone)."""
-    from pathlib import Path
-
-    from trispec.ingest.readers import BadLines, LogTable
-    from trispec.pipeline.sync import _position
-
+    a recorder written from the contract alone).
+    """
     v = 25.0
     t = np.arange(0, 80.0, 0.1)                       # 10 Hz GPS, 2 km of track
     s = v * t
@@ -556,15 +566,7 @@ def test_an_outage_after_a_curve_ends_is_not_extrapolated_along_the_curve(radius
     x = 150_000 + radius_m * np.sin(th) + np.maximum(s - s_end, 0) * np.cos(th)
     y = 460_000 + radius_m * (1 - np.cos(th)) + np.maximum(s - s_end, 0) * np.sin(th)
     lost = s > s[-1] - 600.0                          # ... 100 m before the outage
-    fix = np.where(lost, 0, 2)
-    xs, ys = np.where(lost, np.nan, x), np.where(lost, np.nan, y)
-    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
-    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
-                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
-                   np.arange(1, len(t) + 1), len(t), False, BadLines())
-    odo_t = T0_NS + np.rint(np.arange(0, 80.0, 0.01) * 1e9).astype(np.int64)
-    odo = v * np.arange(0, 80.0, 0.01)
-    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    pos = _position_with_outage(t, x, y, lost, v)
     px, py, src = pos.at(s[lost])
     err = np.hypot(px - x[lost], py - y[lost])
     assert (src == 4).all()
@@ -575,12 +577,8 @@ def test_an_outage_after_a_curve_ends_is_not_extrapolated_along_the_curve(radius
 def test_a_bridge_round_a_sharp_curve_follows_the_arc():
     """A GPS outage of 660 m across a 95 degree turn on R = 400 m: the Hermite bridge
     with arc-length tangents (not chord-long ones, 19 m inside the curve in a recorder
-    written from the contract alone) stays within a few metres."""
-    from pathlib import Path
-
-    from trispec.ingest.readers import BadLines, LogTable
-    from trispec.pipeline.sync import _position
-
+    written from the contract alone) stays within a few metres.
+    """
     v, r = 25.0, 400.0
     t = np.arange(0, 120.0, 0.1)
     s = v * t
@@ -591,15 +589,7 @@ def test_a_bridge_round_a_sharp_curve_follows_the_arc():
     x, y = 150_000 + x, 460_000 + y
     lost = (s > a - 0.5) & (s < b + 0.5)
     inside = (s > a + 5.0) & (s < b - 5.0)
-    fix = np.where(lost, 0, 2)
-    xs, ys = np.where(lost, np.nan, x), np.where(lost, np.nan, y)
-    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
-    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
-                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
-                   np.arange(1, len(t) + 1), len(t), False, BadLines())
-    odo_t = T0_NS + np.rint(np.arange(0, 120.0, 0.01) * 1e9).astype(np.int64)
-    odo = v * np.arange(0, 120.0, 0.01)
-    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    pos = _position_with_outage(t, x, y, lost, v)
     px, py, src = pos.at(s[inside])
     err = np.hypot(px - x[inside], py - y[inside])
     assert (src == 3).all()                            # bridged
@@ -665,14 +655,15 @@ def test_gps_noise_on_straight_track_makes_no_curve():
 def test_the_period_is_not_stretched_by_lost_lines(share, late):
     """The median over 256-sample spans counted samples, not periods: with 2 % of the
     lines lost it was 2 % long, with 20 % in bursts 2.5 % (the first fix still 0.56 %:
-    spans with many lost lines were rounded to one period too few)."""
+    spans with many lost lines were rounded to one period too few).
+    """
     from trispec.pipeline.sync import steady_period_ns
 
     rng = np.random.default_rng(int(share * 100) + 1)
     n, period = 60_000, 10e6
     keep = np.ones(n, bool)
     starts = rng.choice(n - 20, int(share * n / 4), replace=False)
-    for a, m in zip(starts, rng.integers(1, 8, len(starts))):
+    for a, m in zip(starts, rng.integers(1, 8, len(starts)), strict=True):
         keep[a:a + m] = False
     idx = np.flatnonzero(keep)
     t = T0_NS + np.rint((idx + rng.uniform(0, late, len(idx))) * period).astype(np.int64)
@@ -689,7 +680,8 @@ def test_the_period_is_not_stretched_by_lost_lines(share, late):
 def test_coarse_stamps_off_the_tick_grid_keep_their_period(rate_hz, res_ns):
     """Millisecond stamps at 263 Hz: the single steps say 3 ms and the spans counted in
     periods locked onto 9 periods per 8 samples, 11-30 % short (a review); 10 ms stamps
-    of a 70 Hz log are perfectly coherent on 10 ms.  The spans in samples are taken."""
+    of a 70 Hz log are perfectly coherent on 10 ms.  The spans in samples are taken.
+    """
     from trispec.pipeline.sync import steady_period_ns
 
     rng = np.random.default_rng(5)
@@ -702,7 +694,8 @@ def test_coarse_stamps_off_the_tick_grid_keep_their_period(rate_hz, res_ns):
 
 def test_a_rate_change_without_a_gap_counts_no_lost_lines():
     """200 Hz then 250 Hz with no gap: the phase window across the change is coherent
-    on one side only, and must not count every 4th step as a lost line (a review)."""
+    on one side only, and must not count every 4th step as a lost line (a review).
+    """
     from trispec.pipeline.sync import sample_index
 
     a = np.arange(4000) * 5e6
@@ -725,12 +718,8 @@ def test_short_even_logs_count_their_lost_lines():
 def test_the_curve_ending_in_a_transition_is_not_bent_the_other_way():
     """An arc, a 100 m transition curve and a straight from 200 m before the last fix:
     the cubic's end curvature overshot through zero (2-3 x worse than the plain arc, a
-    review); clamped between 0 and the arc's, the extrapolation stays near the straight."""
-    from pathlib import Path
-
-    from trispec.ingest.readers import BadLines, LogTable
-    from trispec.pipeline.sync import _position
-
+    review); clamped between 0 and the arc's, the extrapolation stays near the straight.
+    """
     v, r = 25.0, 800.0
     t = np.arange(0, 100.0, 0.1)
     s = v * t
@@ -744,16 +733,8 @@ def test_the_curve_ending_in_a_transition_is_not_bent_the_other_way():
     y = 460_000 + np.cumsum(np.sin(th) * ds)
     lost = s > s_lost
     rng = np.random.default_rng(3)
-    fix = np.where(lost, 0, 2)
-    xs = np.where(lost, np.nan, x + rng.normal(0, 0.3, len(x)))
-    ys = np.where(lost, np.nan, y + rng.normal(0, 0.3, len(y)))
-    utc = T0_NS + np.rint(t * 1e9).astype(np.int64)
-    gps = LogTable(Path("wissel.gpslog"), "gps", utc,
-                   {"rd_x_m": xs, "rd_y_m": ys, "fix": fix, "switch": 0 * fix},
-                   np.arange(1, len(t) + 1), len(t), False, BadLines())
-    odo_t = T0_NS + np.rint(np.arange(0, 100.0, 0.01) * 1e9).astype(np.int64)
-    odo = v * np.arange(0, 100.0, 0.01)
-    pos = _position(gps, odo_t, odo, T0_NS, Config(), [])
+    pos = _position_with_outage(t, x, y, lost, v, x + rng.normal(0, 0.3, len(x)),
+                                y + rng.normal(0, 0.3, len(y)))
     px, py, _ = pos.at(s[lost])
     err = np.hypot(px - x[lost], py - y[lost])
     # the plain arc of the last 300 m gave ~50 m here, the unclamped cubic ~115 m

@@ -87,7 +87,8 @@ def test_main_document_has_one_placemark_per_valid_curve_and_links_the_layers(
         which, sim, sample):
     """Output contract B: one Placemark per valid curve at its start position; the
     tracks, the rejected cycles and the predictions are in the linked layers document,
-    which both files reach (the KML the file beside it, the KMZ its own member)."""
+    which both files reach (the KML the file beside it, the KMZ its own member).
+    """
     import xml.etree.ElementTree as ET
 
     df, out = (sim[2], sim[3]) if which == "sim" else (sample[1], sample[2])
@@ -118,7 +119,8 @@ def test_main_document_has_one_placemark_per_valid_curve_and_links_the_layers(
 
 def test_no_layers_no_link_and_no_stale_layers_file(tmp_path):
     """A campaign without tracks, rejected cycles or extra layers: no NetworkLink, no
-    layers file (and one of an earlier invocation is removed)."""
+    layers file (and one of an earlier invocation is removed).
+    """
     from trispec.reports.kmz import write_kml_and_kmz
 
     df = pd.DataFrame({"curve_id": ["n/r/0001"], "night": ["n"], "run": ["r"], "seq": [1],

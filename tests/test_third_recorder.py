@@ -29,7 +29,8 @@ def _ramp(x, shape):
 
 def _programme(shape, step_s=1.5, amp=10.0, cycles=6, pause_s=1.0, seed=0):
     """Slip [%] on a 1 kHz grid: cycles of four steps with the given ramp shape, a
-    rolling pause before, between and after them; the true starts and middles [samples]."""
+    rolling pause before, between and after them; the true starts and middles [samples].
+    """
     n_step = int(step_s * FS)
     x = np.arange(n_step) / n_step
     up = amp * _ramp(x, shape)
@@ -74,7 +75,8 @@ def test_straight_ramps_keep_their_line_zeros():
 
 def test_two_cycles_are_not_joined_across_missing_excursions():
     """A traction excursion followed by the braking excursion of the next cycle (the two
-    between them lost in a log gap) stays two incomplete halves, also with bent ramps."""
+    between them lost in a log gap) stays two incomplete halves, also with bent ramps.
+    """
     slip, starts, _ = _programme("cosine", 1.5, cycles=2, pause_s=0.0)
     # the braking half of cycle 1 and the traction half of cycle 2 are in a gap
     a, b = starts[0] + 2 * 1500, starts[1] + 2 * 1500
@@ -109,7 +111,8 @@ def test_short_runs_are_not_checked():
 def test_distance_follows_the_train_pulses(tmp_path):
     """Through the whole pass: an odometer 1.5 % off its scale gives distances of the
     pulses and a warning (the simulator writes both consistent; the odometer column is
-    rescaled here)."""
+    rescaled here).
+    """
     from click.testing import CliRunner
     import pandas as pd
 
@@ -159,7 +162,8 @@ def _table(t_ns):
 
 def test_a_clock_set_back_under_a_second_is_warned():
     """0.3 s back, the log going on from there: warned with its file and line; a lone
-    early stamp or lines a few ms out of order are not a step."""
+    early stamp or lines a few ms out of order are not a step.
+    """
     from trispec.pipeline.sync import clock_step_warnings
 
     t = 1_225_836_000 * 10**9 + np.arange(4000) * 5_000_000
