@@ -99,17 +99,16 @@ def segment_listing(run_path: Path, camera: int) -> tuple[list[int], list[int]] 
     no ``NNN.avi`` file.  Used for the run's notes (a camera whose frame log is present
     but whose video is not, contract A.2), before any clip is cut.
     """
-    folder = Path(run_path) / str(camera)
-    if not folder.is_dir():
+    found = _segment_files(run_path, camera)
+    if found is None:
         return None
-    present = sorted(int(m.group(1)) for p in folder.iterdir()
-                     if (m := _SEGMENT_RE.match(p.name)) and (p.is_file() or p.is_symlink()))
+    present = sorted(found)
     holes = sorted(set(range(present[-1] + 1)) - set(present)) if present else []
     return present, holes
 
 
-def index_camera(run_path: Path, camera: int) -> CameraVideo | None:
-    """Index ``run_path/<camera>/*.avi``; ``None`` if the camera has no video folder."""
+def _segment_files(run_path: Path, camera: int) -> dict[int, Path] | None:
+    """Segment number -> file of ``run_path/<camera>/NNN.avi``; None without the folder."""
     folder = Path(run_path) / str(camera)
     if not folder.is_dir():
         return None
@@ -118,8 +117,17 @@ def index_camera(run_path: Path, camera: int) -> CameraVideo | None:
         m = _SEGMENT_RE.match(p.name)
         if m and (p.is_file() or p.is_symlink()):
             found[int(m.group(1))] = p
+    return found
+
+
+def index_camera(run_path: Path, camera: int) -> CameraVideo | None:
+    """Index ``run_path/<camera>/*.avi``; ``None`` if the camera has no video folder."""
+    found = _segment_files(run_path, camera)
+    if found is None:
+        return None
     if not found:
         return CameraVideo(camera, (), None)
+    folder = Path(run_path) / str(camera)
     segments = []
     for num in range(0, max(found) + 1):
         p = found.get(num, folder / f"{num:03d}.avi")

@@ -162,7 +162,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         logs, issues = read_run_logs(spec, cfg)
         res.log_issues = issues
         spans = {spec.log_path(k).name: _span(t) for k, t in logs.items()}
-        logs_present = {k: (len(t) if t is not None else 0) for k, t in logs.items()}
+        frame_lines = {k: (len(t) if t is not None else 0) for k, t in logs.items()}
         release_free_memory()
         # the force, counter and tacho logs are given up to synchronise (memory: it frees
         # each one as soon as it is on the grid)
@@ -183,7 +183,7 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
         res.warnings = run_warnings([c.row for c in cycles], time_base)
         res.warnings += overlap_warnings(spans)
         res.warnings += sync_warnings
-        res.notes += video_notes(spec, logs_present)
+        res.notes += video_notes(spec, frame_lines)
         if isinstance(meta, dict) and meta.get("_error"):
             res.warnings.append(f"{spec.path / 'run.toml'}: {meta['_error']}")
         if str(issues.get("tacho.log", "")).startswith("absent"):
@@ -210,21 +210,22 @@ def process_run(spec: RunSpec, campaign_calibration: Path, cfg: Config) -> RunRe
     return res
 
 
-def video_notes(spec: RunSpec, logs_present: dict) -> list[str]:
-    """Notes on cameras whose frame log is present but whose video is not (contract A.2:
-    "a camera's AVI files may be missing while its frame log is present").
+def video_notes(spec: RunSpec, frame_lines: dict) -> list[str]:
+    """Notes on cameras whose frame log and video do not match (contract A.2: "a
+    camera's AVI files may be missing while its frame log is present").
 
-    Such a run is processed as any other (the frame numbers of ``classifier.csv`` come
-    from the frame log); the note tells the reviewer why a curve has no clip
-    (camera 1) or no spectral frames (cameras 2 and 3), or why part of a clip shows
-    placeholder frames (a segment missing from the sequence).  File names only: the
-    segments are opened by the clip and MCAP writers, which draw a placeholder for a
-    frame they cannot read.
+    ``frame_lines``: log key (``frames1`` ...) -> number of lines read (0 or absent: no
+    frame log).  Such a run is processed as any other (the frame numbers of
+    ``classifier.csv`` come from the frame log); the note tells the reviewer why a curve
+    has no clip (camera 1) or no spectral frames (cameras 2 and 3), or why part of a
+    clip shows placeholder frames: a segment missing from the sequence (file names), a
+    segment not readable or holding fewer frames than the log lists (the container
+    headers, :func:`_frame_count_note`).
     """
     out, without = [], []
     for camera in (1, 2, 3):
         listing = segment_listing(spec.path, camera)
-        if not logs_present.get(f"frames{camera}"):
+        if not frame_lines.get(f"frames{camera}"):
             if listing is not None and listing[0]:
                 out.append(f"camera {camera}: {camera}/ holds AVI files but "
                            f"{LOG_FILES[f'frames{camera}']} is absent or empty: its frames "
@@ -238,7 +239,7 @@ def video_notes(spec: RunSpec, logs_present: dict) -> list[str]:
             out.append(f"camera {camera}: segment(s) {names}{more} missing from "
                        f"{camera}/; their frames are placeholders in the clips")
         else:
-            out += _frame_count_note(spec, camera, int(logs_present[f"frames{camera}"]))
+            out += _frame_count_note(spec, camera, int(frame_lines[f"frames{camera}"]))
     if without:
         logs = ", ".join(LOG_FILES[f"frames{c}"] for c in without)
         folders = ", ".join(f"{c}/" for c in without)

@@ -641,18 +641,26 @@ def steady_period_ns(t_ns: np.ndarray) -> float:
     return _phase_refined_period(t, best)
 
 
+def _block_phases(t: np.ndarray, period: float, block: int):
+    """Per block of ``block`` samples: its mean time in periods and the mean of its
+    stamps' phase vectors on ``period`` (cosine, sine); the samples after the last whole
+    block are left out.
+    """
+    n = len(t) // block
+    x = (t[:n * block] - t[0]).astype(np.float64) / period
+    ph = 2.0 * np.pi * (x - np.floor(x))
+    return (x.reshape(n, block).mean(axis=1), np.cos(ph).reshape(n, block).mean(axis=1),
+            np.sin(ph).reshape(n, block).mean(axis=1))
+
+
 def _block_coherence(t: np.ndarray, period: float, block: int = 33) -> float:
     """Mean resultant length of the stamps' phases on ``period`` in blocks of ``block``
     samples (1: every block's stamps at one phase; near 0 for a wrong period, whose
     phase turns within a block); 0 for a log shorter than one block.
     """
-    n = len(t) // block
-    if n < 1 or not period > 0:
+    if len(t) // block < 1 or not period > 0:
         return 0.0
-    x = (t[:n * block] - t[0]).astype(np.float64) / period
-    ph = 2.0 * np.pi * (x - np.floor(x))
-    mc = np.cos(ph).reshape(n, block).mean(axis=1)
-    ms = np.sin(ph).reshape(n, block).mean(axis=1)
+    _, mc, ms = _block_phases(t, period, block)
     return float(np.mean(np.hypot(mc, ms)))
 
 
@@ -672,15 +680,12 @@ def _phase_refined_period(t: np.ndarray, period: float, block: int = 33) -> floa
     if n < 8 or not period > 0:
         return period
     for _ in range(2):
-        x = (t[:n * block] - t[0]).astype(np.float64) / period
-        ph = 2.0 * np.pi * (x - np.floor(x))
-        mc = np.cos(ph).reshape(n, block).mean(axis=1)
-        ms = np.sin(ph).reshape(n, block).mean(axis=1)
+        xb, mc, ms = _block_phases(t, period, block)
         ok = np.hypot(mc, ms) > _PHASE_COHERENCE
         if ok.sum() < 8:
             return period
         centre = np.unwrap(np.arctan2(ms[ok], mc[ok])) / (2.0 * np.pi)
-        xb = x.reshape(n, block).mean(axis=1)[ok]
+        xb = xb[ok]
         # a straight line through the unwrapped phases, refitted without the blocks
         # off it by more than 4 robust deviations (a step of the clock, a wrongly
         # unwrapped block)
