@@ -1,7 +1,9 @@
 """Clock jumps: a log whose stamps step back by seconds (an NTP step, a clock reset).
 
 Small reversals (a polling recorder writing a few lines out of order) are re-sorted by
-:func:`trispec.pipeline.sync.clean_stamps`.  A step back longer than
+:func:`trispec.pipeline.sync.clean_stamps`; a step back of more than
+:data:`CLOCK_STEP_MIN_S` that stays back is re-sorted too, but warned about
+(:func:`clock_step_warnings`).  A step back longer than
 ``Config.min_clock_jump_s`` is something else: after it, the log covers a stretch of
 time a second time, and re-sorting would interleave two passes of the train over the
 same seconds, pairing forces with the slip of another moment (a "valid" curve with a
@@ -92,4 +94,47 @@ def refuse_clock_jumps(logs: dict, min_jump_s: float, notes: list, drop_rows) ->
                "shorter part and the stretch covered twice refused")
         out[key] = drop_rows(tab, bad, notes,
                              f"samples refused after the clock jumped back ({back}; {why})")
+    return out
+
+
+#: A step back of the stamps shorter than this [s] is a few lines written out of order
+#: (re-sorted, a note); longer ones, up to ``Config.min_clock_jump_s``, are warned about.
+CLOCK_STEP_MIN_S = 0.05
+
+
+def clock_step_warnings(logs: dict, min_jump_s: float) -> list[str]:
+    """Warnings for stamps that step back by more than :data:`CLOCK_STEP_MIN_S` and less
+    than ``min_jump_s`` and stay back (the next five lines still before the step).
+
+    Such a step is re-sorted like a few lines out of order, but it is no polling: the
+    log's clock was set back (a third recorder written from the contract alone: 0.3 s
+    of counters.log; the curves after it were offset by the step against the other
+    logs, COF off by up to -0.14, and stayed valid, with no word).  Which side of the
+    step is right cannot be told from the log; the warning names the file, the line and
+    the size.  A lone early stamp (the lines after it back at the old level) is no step.
+    """
+    out = []
+    for key in ("adcs", "counters", "tacho", "gps"):
+        tab = logs.get(key)
+        if tab is None or len(tab) < 8:
+            continue
+        t = tab.utc_ns
+        d = np.diff(t)
+        # the steps back that clock_jumps leaves to re-sorting
+        back = np.setdiff1d(clock_jumps(t, CLOCK_STEP_MIN_S), clock_jumps(t, min_jump_s))
+        steps = []
+        for i in back[:50]:          # loop over the (few) candidate steps, not samples
+            nxt = t[i + 1:i + 7]
+            if len(nxt) == 6 and bool(np.all(nxt < t[i])):
+                steps.append(i)
+        if steps:
+            i = steps[0]
+            more = f" (and {len(steps) - 1} more)" if len(steps) > 1 else ""
+            size = (t[i] - t[i + 1] + float(np.median(d))) * 1e-9   # against one step on
+            out.append(f"{tab.path.name} line {int(tab.line[i + 1])}: the stamps step back "
+                       f"by {size:.3f} s{more}, a clock set back by less "
+                       f"than min_clock_jump_s = {min_jump_s:g} s: the lines are re-sorted "
+                       "by time, the cycles around the step may be wrong, and if only this "
+                       "log stepped every later curve is offset by the step against the "
+                       "others")
     return out

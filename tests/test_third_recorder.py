@@ -164,7 +164,7 @@ def test_a_clock_set_back_under_a_second_is_warned():
     """0.3 s back, the log going on from there: warned with its file and line; a lone
     early stamp or lines a few ms out of order are not a step.
     """
-    from trispec.pipeline.sync import clock_step_warnings
+    from trispec.pipeline.clockjump import clock_step_warnings
 
     t = 1_225_836_000 * 10**9 + np.arange(4000) * 5_000_000
     stepped = t.copy()
